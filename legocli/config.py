@@ -1,0 +1,180 @@
+"""Configuration as data: one frozen dataclass per subsystem, units in the field names.
+
+A :class:`Config` is serialised to JSON into every run's outputs (``summary.json``) and trace, so a
+result can be reproduced from its files. Derived values are properties, never stored twice.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from legocli.errors import ConfigError
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+"""Checkout root: holds urdf/, maps/, worlds/ (the package is used from a source checkout)."""
+URDF_DIR = REPO_ROOT / "urdf"
+MAPS_DIR = REPO_ROOT / "maps"
+WORLDS_DIR = REPO_ROOT / "worlds"
+ROBOT_URDF = URDF_DIR / "robot.urdf"
+BRICK_URDF_DIR = URDF_DIR / "bricks"
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Physics settings. Time is counted in integer physics steps (see :attr:`steps_per_control`)."""
+
+    physics_dt_s: float = 1.0 / 240.0
+    control_dt_s: float = 1.0 / 120.0
+    solver_iterations: int = 10
+    brick_sleeping: bool = True
+    settle_time_s: float = 1.0
+
+    @property
+    def steps_per_control(self) -> int:
+        """Physics steps per control step; refuses a ratio that is not a whole number."""
+        from legocli.control.timing import steps_per_control
+
+        return steps_per_control(self.physics_dt_s, self.control_dt_s)
+
+
+@dataclass(frozen=True)
+class BaseConfig:
+    """The MiR100-like differential base, its motion plan and its controller (report ch. 4)."""
+
+    wheel_radius_m: float = 0.0625
+    wheel_separation_m: float = 0.445
+    wheel_max_torque_nm: float = 40.0
+    drive_speed_mps: float = 0.5
+    turn_rate_first_radps: float = 0.3
+    turn_rate_final_radps: float = 0.5
+    max_speed_mps: float = 1.0
+    max_turn_rate_radps: float = 1.5
+    lyapunov_kp: float = 10.0
+    lyapunov_ktheta: float = 10.0
+    pose_noise_xy_m: float = 0.01
+    pose_noise_yaw_rad: float = 0.01
+    estimator_gain: float = 0.02
+    stop_distance_m: float = 0.9
+    settle_before_look_s: float = 0.5
+    start_yaw_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """A depth camera's image size, field of view and clipping range.
+
+    Its mount pose on the base is read from the robot URDF (joint ``<name>_camera_joint``), so the
+    camera model is computed from the robot description, never hand-tuned.
+    """
+
+    name: str
+    width_px: int
+    height_px: int
+    fov_vertical_rad: float
+    near_m: float
+    far_m: float
+
+    @property
+    def fy_px(self) -> float:
+        """Focal length in pixels from the vertical field of view."""
+        return (self.height_px / 2.0) / math.tan(self.fov_vertical_rad / 2.0)
+
+    @property
+    def fx_px(self) -> float:
+        """Square pixels: same focal length in x."""
+        return self.fy_px
+
+
+def _upper_camera() -> CameraConfig:
+    # 3.0 m up; 0.17 rad covers ~0.51 m on the ground: an area of radius 0.15 m with its longest
+    # brick and a few centimetres of stop error, at ~2 mm per pixel for 256 px (the original's
+    # 0.3 rad at 1024 px wasted 15/16 of its pixels on empty floor at 4x the render cost).
+    return CameraConfig("upper", 256, 256, 0.17, 2.0, 3.5)
+
+
+def _lower_camera() -> CameraConfig:
+    return CameraConfig("lower", 160, 120, 1.0, 0.05, 5.0)
+
+
+@dataclass(frozen=True)
+class CamerasConfig:
+    """Both cameras of the robot."""
+
+    upper: CameraConfig = field(default_factory=_upper_camera)
+    lower: CameraConfig = field(default_factory=_lower_camera)
+
+
+@dataclass(frozen=True)
+class VisionConfig:
+    """Perception thresholds (report ch. 5: bricks bright on a black floor)."""
+
+    gray_threshold: int = 50
+    min_blob_area_px: int = 20
+    min_height_above_ground_m: float = 0.004
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """World generation."""
+
+    area_radius_m: float = 0.15
+    drop_height_m: float = 0.003
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """Mission-level settings."""
+
+    assignment: int = 1
+    max_mission_time_s: float = 1200.0
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything that determines a run, apart from the seed, the map and the world."""
+
+    sim: SimConfig = field(default_factory=SimConfig)
+    base: BaseConfig = field(default_factory=BaseConfig)
+    cameras: CamerasConfig = field(default_factory=CamerasConfig)
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    world: WorldConfig = field(default_factory=WorldConfig)
+    mission: MissionConfig = field(default_factory=MissionConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready nested dict."""
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        """Canonical JSON (sorted keys), as recorded in outputs."""
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+    def replace(self, **sections: Any) -> Config:
+        """A copy with whole sections replaced, e.g. ``cfg.replace(mission=MissionConfig(2))``."""
+        return dataclasses.replace(self, **sections)
+
+
+def _build(cls, data: dict[str, Any], where: str):
+    if not isinstance(data, dict):
+        raise ConfigError(f"config {where}: expected an object")
+    kwargs = {}
+    names = {f.name: f for f in dataclasses.fields(cls)}
+    for key, value in data.items():
+        if key not in names:
+            raise ConfigError(f"config {where}: unknown key {key!r}")
+        sub = names[key].type
+        sub_cls = globals().get(sub) if isinstance(sub, str) else sub
+        if dataclasses.is_dataclass(sub_cls):
+            kwargs[key] = _build(sub_cls, value, f"{where}.{key}")
+        else:
+            kwargs[key] = value
+    return cls(**kwargs)
+
+
+def config_from_dict(data: dict[str, Any]) -> Config:
+    """Rebuild a :class:`Config` from :meth:`Config.to_dict` output (e.g. a trace's metadata)."""
+    return _build(Config, data, "")

@@ -1,0 +1,1 @@
+"""Pure control: the Lyapunov tracking law, diff-drive wheel mapping, step arithmetic, estimation."""

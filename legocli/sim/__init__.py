@@ -1,0 +1,1 @@
+"""The only package that imports pybullet: scene, robot, cameras, grasp constraint, stepping."""
