@@ -1,0 +1,73 @@
+"""Driving the base from its estimated pose to a goal pose: turn, drive with Lyapunov, turn."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from legocli.config import BaseConfig
+from legocli.control.diffdrive import saturate_twist, wheel_speeds
+from legocli.control.lyapunov import lyapunov_command
+from legocli.mission.clock import ControlLoop
+from legocli.planning.turn_drive_turn import Turn, heading_to, plan_drive, plan_turn
+
+
+@dataclass(frozen=True)
+class DriveReport:
+    """What one move did: simulated duration and distance planned."""
+
+    duration_s: float
+    distance_m: float
+
+
+class BaseDriver:
+    """Executes turn-drive-turn moves on a control loop (report ch. 4)."""
+
+    def __init__(self, loop: ControlLoop, base: BaseConfig) -> None:
+        self.loop = loop
+        self.base = base
+
+    def _turn(self, turn: Turn) -> None:
+        left, right = wheel_speeds(0.0, turn.omega_radps, self.base.wheel_radius_m, self.base.wheel_separation_m)
+        for _ in range(round(turn.duration_s / self.loop.control_dt_s)):
+            self.loop.step(left, right)
+
+    def turn_to(self, yaw_rad: float, turn_rate_radps: float) -> None:
+        """Open-loop-in-time rotation on the spot, planned from the current estimate."""
+        self._turn(plan_turn(self.loop.pose.yaw_rad, yaw_rad, turn_rate_radps))
+
+    def drive_to(self, x_m: float, y_m: float) -> float:
+        """Straight drive at constant speed with the Lyapunov correction; returns planned distance."""
+        p = self.loop.pose
+        drive = plan_drive(p.x_m, p.y_m, x_m, y_m, self.base.drive_speed_mps)
+        n = round(drive.duration_s / self.loop.control_dt_s)
+        dt = self.loop.control_dt_s
+        for k in range(n):
+            x_ref, y_ref, yaw_ref = drive.reference((k + 1) * dt)
+            est = self.loop.pose
+            v, w = lyapunov_command(
+                est.x_m,
+                est.y_m,
+                est.yaw_rad,
+                x_ref,
+                y_ref,
+                yaw_ref,
+                drive.speed_mps,
+                0.0,
+                self.base.lyapunov_kp,
+                self.base.lyapunov_ktheta,
+            )
+            v, w = saturate_twist(v, w, self.base.max_speed_mps, self.base.max_turn_rate_radps)
+            self.loop.step(*wheel_speeds(v, w, self.base.wheel_radius_m, self.base.wheel_separation_m))
+        return drive.speed_mps * drive.duration_s
+
+    def move_to(self, x_m: float, y_m: float, yaw_rad: float) -> DriveReport:
+        """Turn towards the goal, drive to it, turn to the final heading (each from the estimate)."""
+        t0 = self.loop.mission_time_s
+        p = self.loop.pose
+        distance = 0.0
+        if (x_m - p.x_m) ** 2 + (y_m - p.y_m) ** 2 > 1e-6:
+            self.turn_to(heading_to(p.x_m, p.y_m, x_m, y_m), self.base.turn_rate_first_radps)
+            distance = self.drive_to(x_m, y_m)
+        self.turn_to(yaw_rad, self.base.turn_rate_final_radps)
+        self.loop.step(0.0, 0.0)
+        return DriveReport(self.loop.mission_time_s - t0, distance)

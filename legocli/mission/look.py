@@ -1,0 +1,81 @@
+"""Looking at an area: render both cameras, detect, localize and classify the bricks.
+
+The camera pose used for rendering is the true one (that is what the simulated camera sees); the
+pose used to turn pixels into world coordinates is the robot's ESTIMATE composed with the camera's
+mount from the robot URDF (report ch. 5.1, homogeneous transforms), so estimation error shows up
+in localization error as it would on a real robot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from legocli.config import ROBOT_URDF, Config
+from legocli.formats.urdf_frames import fixed_transform
+from legocli.geometry.transforms import se3_from_se2
+from legocli.perception.camera import CameraModel
+from legocli.perception.classify import classify_geometry
+from legocli.perception.localize import detect_bricks
+from legocli.sim.camera import render
+from legocli.sim.scene import Scene
+
+
+@dataclass(frozen=True)
+class Seen:
+    """One detected and classified brick."""
+
+    xy_world_m: tuple[float, float]
+    yaw_rad: float
+    class_index: int
+    confidence: float
+    detection: object
+
+
+@dataclass
+class LookResult:
+    """Images and detections of one look."""
+
+    upper_rgb: np.ndarray
+    upper_depth_m: np.ndarray
+    lower_rgb: np.ndarray
+    lower_depth_m: np.ndarray
+    T_world_upper_est: np.ndarray
+    seen: list[Seen]
+
+
+class Eyes:
+    """The robot's two cameras and its perception pipeline."""
+
+    def __init__(self, cfg: Config) -> None:
+        self.cfg = cfg
+        self.T_base_upper = fixed_transform(ROBOT_URDF, "base_link", "upper_camera_link")
+        self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
+        self.upper_model = CameraModel.from_config(cfg.cameras.upper)
+
+    def look(self, scene: Scene, est_pose: tuple[float, float, float]) -> LookResult:
+        """Capture both cameras and detect bricks in the upper image."""
+        robot = scene.robot
+        upper_rgb, upper_depth = render(scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
+        lower_rgb, lower_depth = render(scene.client, robot.T_world_link("lower_camera_link"), self.cfg.cameras.lower)
+        T_world_upper_est = se3_from_se2(*est_pose) @ self.T_base_upper
+        seen = []
+        for det in detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision):
+            cls = classify_geometry(det)
+            seen.append(
+                Seen(
+                    (float(det.xy_world_m[0]), float(det.xy_world_m[1])),
+                    float(det.yaw_rad),
+                    int(cls.class_index),
+                    float(cls.confidence),
+                    det,
+                )
+            )
+        return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)
+
+
+def in_area(xy_m: tuple[float, float], centre_xy_m: tuple[float, float], radius_m: float) -> bool:
+    """Whether a detected centre lies in an area (with a margin for a brick's half-length)."""
+    return math.dist(xy_m, centre_xy_m) <= radius_m + 0.07

@@ -1,0 +1,68 @@
+"""Running one seed end to end: inputs -> episode -> scored outputs in a folder.
+
+Used by ``legocli run`` and by sweeps, so a sweep's per-episode folders hold exactly what a single
+run writes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from legocli.config import MAPS_DIR, Config, MissionConfig
+from legocli.errors import LegoError
+from legocli.formats.mapfile import MapSpec, load_map, parse_map
+from legocli.formats.world import WorldSpec, load_world
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """What a run needs besides the config: map, world, seed."""
+
+    map_spec: MapSpec
+    map_path: str
+    world: WorldSpec
+    seed: int
+
+
+def default_map(assignment: int) -> Path:
+    """The shipped map of an assignment."""
+    return MAPS_DIR / f"assignment{assignment}.txt"
+
+
+def make_config(assignment: int) -> Config:
+    """The default configuration for an assignment."""
+    return Config().replace(mission=MissionConfig(assignment=assignment))
+
+
+def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path: Path | None = None) -> RunInputs:
+    """Map and world for a run: the world file when given, else the seed's generated world.
+
+    Raises:
+        LegoError: bad map or world file, or a world of another assignment.
+    """
+    assignment = cfg.mission.assignment
+    if world_path is not None:
+        world = load_world(world_path)
+        if world.assignment != assignment:
+            raise LegoError(f"{world_path}: world is for assignment {world.assignment}, but the run is {assignment}")
+        if map_path is not None:
+            return RunInputs(load_map(map_path), str(map_path), world, seed)
+        return RunInputs(parse_map(world.map_text, world.map_path), world.map_path, world, seed)
+    from legocli.mission.worldgen import generate_world
+
+    path = Path(map_path) if map_path is not None else default_map(assignment)
+    map_spec = load_map(path)
+    text = path.read_text(encoding="utf-8")
+    return RunInputs(map_spec, str(path), generate_world(assignment, seed, map_spec, text, cfg), seed)
+
+
+def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> dict:
+    """Simulate one episode and write its folder; returns the summary (as in summary.json)."""
+    from legocli.mission.episode import Episode
+    from legocli.mission.outputs import build_summary, write_run
+
+    result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed).run()
+    summary = build_summary(result, inputs.world, cfg, inputs.map_path, command)
+    write_run(Path(out_dir), result, inputs.world, summary)
+    return summary

@@ -1,0 +1,99 @@
+"""Scoring an episode against ground truth, and the course's KPIs.
+
+This is the only place the true world meets the robot's beliefs; nothing here feeds back into a
+decision of the robot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from legocli.catalog import brick
+from legocli.formats.world import WorldSpec
+from legocli.geometry.angles import wrap_angle
+from legocli.geometry.transforms import quat_to_matrix
+from legocli.mission.results import EpisodeResult
+
+
+def true_centre_xy(position_m, orientation_xyzw, brick_class: int) -> tuple[float, float]:
+    """World xy of a brick's bounding-box centre (whatever pose it rests in)."""
+    R = quat_to_matrix(orientation_xyzw)
+    centre = np.asarray(position_m) + R @ np.array([0.0, 0.0, brick(brick_class).height_m / 2.0])
+    return float(centre[0]), float(centre[1])
+
+
+def match_reports(result: EpisodeResult, world: WorldSpec) -> list[tuple[int | None, int | None]]:
+    """Pair reports with true bricks of the same area, closest pairs first (one to one).
+
+    Returns:
+        ``(report_index, brick_index)`` pairs; a report with no true brick has ``brick_index``
+        None, a true brick never reported appears with ``report_index`` None.
+    """
+    candidates = []
+    for ri, rep in enumerate(result.reports):
+        for bi, b in enumerate(world.bricks):
+            if b.area == rep.area:
+                xy = true_centre_xy(b.position_m, b.orientation_xyzw, b.brick_class)
+                candidates.append((math.dist(xy, rep.estimated_xy_m), ri, bi))
+    used_r, used_b, pairs = set(), set(), []
+    for _, ri, bi in sorted(candidates):
+        if ri not in used_r and bi not in used_b:
+            used_r.add(ri)
+            used_b.add(bi)
+            pairs.append((ri, bi))
+    pairs += [(ri, None) for ri in range(len(result.reports)) if ri not in used_r]
+    pairs += [(None, bi) for bi in range(len(world.bricks)) if bi not in used_b]
+    return pairs
+
+
+def score(result: EpisodeResult, world: WorldSpec) -> dict:
+    """Per-brick and per-stop scores plus the KPI figures, JSON-ready (no wall-clock fields)."""
+    bricks = []
+    for ri, bi in match_reports(result, world):
+        row: dict = {"area": None, "true_class": None, "estimated_class": None}
+        if bi is not None:
+            b = world.bricks[bi]
+            row["area"] = b.area
+            row["true_class"] = b.brick_class
+            row["true_name"] = brick(b.brick_class).name
+            row["true_pose"] = b.pose
+            row["true_xy"] = list(true_centre_xy(b.position_m, b.orientation_xyzw, b.brick_class))
+        if ri is not None:
+            rep = result.reports[ri]
+            row["area"] = rep.area
+            row["estimated_class"] = rep.estimated_class
+            row["estimated_name"] = brick(rep.estimated_class).name
+            row["class_confidence"] = rep.class_confidence
+            row["estimated_xy"] = list(rep.estimated_xy_m)
+        row["localization_error_m"] = (
+            math.dist(row["true_xy"], row["estimated_xy"]) if ri is not None and bi is not None else None
+        )
+        row["correct_class"] = ri is not None and bi is not None and row["true_class"] == row["estimated_class"]
+        bricks.append(row)
+    stops = []
+    for v in result.visits:
+        stops.append(
+            {
+                "area": v.area,
+                "arrival_time_s": v.arrival_time_s,
+                "target_pose": list(v.target_pose),
+                "estimated_pose": list(v.estimated_pose),
+                "true_pose": list(v.true_pose),
+                "position_error_m": math.dist(v.target_pose[:2], v.true_pose[:2]),
+                "heading_error_rad": abs(wrap_angle(v.true_pose[2] - v.target_pose[2])),
+                "estimate_error_m": math.dist(v.estimated_pose[:2], v.true_pose[:2]),
+                "detections": v.detections,
+            }
+        )
+    errors = [b["localization_error_m"] for b in bricks if b["localization_error_m"] is not None]
+    truth = [b for b in bricks if b["true_class"] is not None]
+    wrong = sum(1 for b in truth if not b["correct_class"])
+    kpi = {
+        "KPI-1-1_mission_time_s": result.mission_time_s,
+        "KPI-1-2_localization_error_mean_m": float(np.mean(errors)) if errors else None,
+        "KPI-1-2_localization_error_max_m": float(np.max(errors)) if errors else None,
+        "KPI-1-3_classification_error_rate": wrong / len(truth) if truth else 0.0,
+    }
+    return {"bricks": bricks, "stops": stops, "kpi": kpi}

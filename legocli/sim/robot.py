@@ -1,0 +1,129 @@
+"""The robot in PyBullet: loading the URDF, wheel motors, arm motors, link and camera poses.
+
+Ground-truth reads (``true_base_pose``) exist for the pose sensor and for scoring; mission logic
+never decides from them directly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as pb
+
+from legocli.config import BaseConfig
+from legocli.geometry.transforms import quat_from_yaw, quat_to_matrix, se3
+from legocli.sim.bodies import T_world_frame, com_to_link
+
+WHEEL_JOINTS = ("left_wheel_joint", "right_wheel_joint")
+ARM_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+FINGER_JOINTS = ("left_finger_joint", "right_finger_joint")
+
+
+class SimRobot:
+    """Handle on the robot body in one PyBullet client.
+
+    Args:
+        client: PyBullet client id.
+        urdf_path: the robot URDF (the same file Pinocchio loads).
+        x_m, y_m, yaw_rad: initial pose of ``base_link`` (a frame on the ground).
+        base: wheel torque limit and geometry.
+    """
+
+    def __init__(self, client: int, urdf_path: str, x_m: float, y_m: float, yaw_rad: float, base: BaseConfig):
+        self.client = client
+        self.base_cfg = base
+        self.body = pb.loadURDF(
+            str(urdf_path),
+            basePosition=[x_m, y_m, 0.0],
+            baseOrientation=quat_from_yaw(yaw_rad),
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=client,
+        )
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {"base_link": -1}
+        for j in range(pb.getNumJoints(self.body, physicsClientId=client)):
+            info = pb.getJointInfo(self.body, j, physicsClientId=client)
+            self.joint_index[info[1].decode()] = j
+            self.link_index[info[12].decode()] = j
+        self.wheels = [self.joint_index[n] for n in WHEEL_JOINTS]
+        self.arm = [self.joint_index[n] for n in ARM_JOINTS]
+        self.fingers = [self.joint_index[n] for n in FINGER_JOINTS]
+        self._T_com_link = com_to_link(client, self.body)
+        pb.changeDynamics(self.body, -1, activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
+        self._arm_forces = [pb.getJointInfo(self.body, j, physicsClientId=client)[10] for j in self.arm + self.fingers]
+        self.set_wheel_speeds(0.0, 0.0)
+
+    # --- base -------------------------------------------------------------------------------
+    def T_world_base(self) -> np.ndarray:
+        """True 4x4 pose of ``base_link`` (ground truth)."""
+        return T_world_frame(self.client, self.body, self._T_com_link)
+
+    def true_base_pose(self) -> tuple[float, float, float]:
+        """True planar pose (x, y, yaw) of ``base_link`` (ground truth: sensors and scoring only)."""
+        T = T_world_frame(self.client, self.body, self._T_com_link)
+        return float(T[0, 3]), float(T[1, 3]), math.atan2(T[1, 0], T[0, 0])
+
+    def wheel_angles(self) -> tuple[float, float]:
+        """Encoder readings (left, right), rad."""
+        s = pb.getJointStates(self.body, self.wheels, physicsClientId=self.client)
+        return s[0][0], s[1][0]
+
+    def set_wheel_speeds(self, left_radps: float, right_radps: float) -> None:
+        """Velocity targets for the wheel motors, limited by their torque."""
+        f = self.base_cfg.wheel_max_torque_nm
+        pb.setJointMotorControlArray(
+            self.body,
+            self.wheels,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[left_radps, right_radps],
+            forces=[f, f],
+            physicsClientId=self.client,
+        )
+
+    # --- arm ----------------------------------------------------------------------------------
+    def reset_arm(self, q_rad, finger_opening_m: float) -> None:
+        """Teleport the arm and fingers (used only when building the scene) and hold them there."""
+        for j, q in zip(self.arm, q_rad, strict=True):
+            pb.resetJointState(self.body, j, q, physicsClientId=self.client)
+        for j in self.fingers:
+            pb.resetJointState(self.body, j, finger_opening_m / 2.0, physicsClientId=self.client)
+        self.command_arm(q_rad, finger_opening_m)
+
+    def command_arm(self, q_rad, finger_opening_m: float) -> None:
+        """Position targets for the six arm joints and the two fingers (opening 0-0.085 m)."""
+        targets = list(q_rad) + [finger_opening_m / 2.0] * 2
+        pb.setJointMotorControlArray(
+            self.body,
+            self.arm + self.fingers,
+            pb.POSITION_CONTROL,
+            targetPositions=targets,
+            forces=self._arm_forces,
+            physicsClientId=self.client,
+        )
+
+    def arm_angles(self) -> np.ndarray:
+        """Measured arm joint angles, rad."""
+        s = pb.getJointStates(self.body, self.arm, physicsClientId=self.client)
+        return np.array([x[0] for x in s])
+
+    # --- frames -----------------------------------------------------------------------------
+    def T_world_link(self, link_name: str) -> np.ndarray:
+        """True 4x4 world pose of a link's URDF frame."""
+        idx = self.link_index[link_name]
+        if idx == -1:
+            return self.T_world_base()
+        st = pb.getLinkState(self.body, idx, computeForwardKinematics=True, physicsClientId=self.client)
+        return se3(quat_to_matrix(st[5]), np.asarray(st[4]))
+
+    def base_tilt_rad(self) -> float:
+        """Angle between the base's z axis and the world's vertical (ground truth, for checks)."""
+        z = self.T_world_base()[:3, 2]
+        return math.acos(max(-1.0, min(1.0, float(z[2]))))

@@ -1,0 +1,129 @@
+"""The simulated world: ground, bricks, the robot, and the one physics stepping function.
+
+Scene design follows the measurements in performance-facts: resting bricks are allowed to sleep
+(solver time goes to the moving robot), the robot's collision shapes are primitives, and solver
+iterations come from config.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from legocli.catalog import brick
+from legocli.config import BRICK_URDF_DIR, ROBOT_URDF, Config
+from legocli.sim.bodies import T_world_frame, com_to_link, frame_pose
+from legocli.sim.robot import SimRobot
+
+GROUND_RGBA = (0.0, 0.0, 0.0, 1.0)
+"""The floor is black so bricks stand out (report ch. 5.1)."""
+
+
+@dataclass(frozen=True)
+class BrickState:
+    """Ground-truth pose of one brick (for world.json and scoring only)."""
+
+    body: int
+    brick_class: int
+    position_m: tuple[float, float, float]
+    orientation_xyzw: tuple[float, float, float, float]
+
+
+class Scene:
+    """One PyBullet client holding the ground and the bricks, and optionally the robot.
+
+    Args:
+        cfg: run configuration (physics time step, solver iterations, sleeping).
+        bricks: placements with ``brick_class``, ``position_m``, ``orientation_xyzw`` and
+            ``colour_rgba`` attributes (see ``formats.world.BrickPlacement``).
+    """
+
+    def __init__(self, cfg: Config, bricks: Sequence) -> None:
+        self.cfg = cfg
+        self.client = pb.connect(pb.DIRECT)
+        c = self.client
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=cfg.sim.physics_dt_s,
+            numSolverIterations=cfg.sim.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
+        )
+        plane_col = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        plane_vis = pb.createVisualShape(
+            pb.GEOM_BOX,
+            halfExtents=[50, 50, 0.0005],
+            visualFramePosition=[0, 0, -0.0005],
+            rgbaColor=GROUND_RGBA,
+            physicsClientId=c,
+        )
+        self.ground = pb.createMultiBody(0, plane_col, plane_vis, physicsClientId=c)
+        pb.changeDynamics(self.ground, -1, lateralFriction=1.0, physicsClientId=c)
+        self.brick_bodies: list[int] = []
+        self._brick_T_com_link: list[np.ndarray] = []
+        self.brick_classes: list[int] = []
+        for placement in bricks:
+            self.add_brick(placement)
+        self.robot: SimRobot | None = None
+        self.steps = 0
+
+    def add_brick(self, placement) -> int:
+        """Load one brick URDF at its placement; it may sleep while nothing touches it."""
+        c = self.client
+        name = brick(placement.brick_class).name
+        body = pb.loadURDF(
+            str(BRICK_URDF_DIR / f"{name}.urdf"),
+            basePosition=list(placement.position_m),
+            baseOrientation=list(placement.orientation_xyzw),
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=c,
+        )
+        pb.changeVisualShape(body, -1, rgbaColor=list(placement.colour_rgba), physicsClientId=c)
+        if self.cfg.sim.brick_sleeping:
+            pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=c)
+        self.brick_bodies.append(body)
+        self.brick_classes.append(placement.brick_class)
+        self._brick_T_com_link.append(com_to_link(c, body))
+        return body
+
+    def add_robot(self, x_m: float, y_m: float, yaw_rad: float) -> SimRobot:
+        """Load the robot URDF with ``base_link`` at the given planar pose."""
+        self.robot = SimRobot(self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base)
+        return self.robot
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by ``n`` fixed time steps; the only place physics time advances."""
+        for _ in range(n):
+            pb.stepSimulation(physicsClientId=self.client)
+        self.steps += n
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the scene was built, seconds (integer steps times dt)."""
+        return self.steps * self.cfg.sim.physics_dt_s
+
+    def brick_states(self) -> list[BrickState]:
+        """Ground-truth brick poses (world.json and scoring only)."""
+        out = []
+        for body, cls, T_cl in zip(self.brick_bodies, self.brick_classes, self._brick_T_com_link, strict=True):
+            pos, orn = frame_pose(self.client, body, T_cl)
+            out.append(BrickState(body, cls, pos, orn))
+        return out
+
+    def T_world_brick(self, index: int) -> np.ndarray:
+        """Ground-truth pose of brick ``index`` (its URDF frame: centre of the bottom face)."""
+        return T_world_frame(self.client, self.brick_bodies[index], self._brick_T_com_link[index])
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client."""
+        if pb.isConnected(self.client):
+            pb.disconnect(self.client)
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
