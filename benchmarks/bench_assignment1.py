@@ -52,16 +52,12 @@ def main() -> None:
     errors.sort()
     p95 = errors[min(len(errors) - 1, int(0.95 * len(errors)))]
     print()
-    print(
-        f"episodes: {args.seeds} (completed {done}), bricks: {total}, wall {time.perf_counter() - t0:.1f} s"
-    )
+    print(f"episodes: {args.seeds} (completed {done}), bricks: {total}, wall {time.perf_counter() - t0:.1f} s")
     print(
         f"localization error: median {statistics.median(errors) * 1000:.2f} mm, p95 {p95 * 1000:.2f} mm, "
         f"max {errors[-1] * 1000:.2f} mm (bricks within 10 mm: {sum(e <= 0.010 for e in errors)}/{total})"
     )
-    print(
-        f"classification: {correct}/{total} correct = {correct / total:.1%}; classes represented: {len(classes)}/11"
-    )
+    print(f"classification: {correct}/{total} correct = {correct / total:.1%}; classes represented: {len(classes)}/11")
     print(
         f"mission time median {statistics.median(times):.1f} s; real-time factor median {statistics.median(rtfs):.0f}"
     )

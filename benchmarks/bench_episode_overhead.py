@@ -17,7 +17,8 @@ import time
 
 from legocli.config import MAPS_DIR, Config
 from legocli.formats.mapfile import load_map
-from legocli.mission.episode import ARM_HOME_RAD, Episode
+from legocli.kinematics.names import CARRY_Q_RAD
+from legocli.mission.episode import Episode
 from legocli.mission.worldgen import generate_world
 from legocli.sim.scene import Scene
 
@@ -26,7 +27,7 @@ def bare_stepping(cfg: Config, world, map_spec, steps: int) -> float:
     """Wall time of ``steps`` bare physics steps of the episode's scene."""
     with Scene(cfg, world.bricks) as scene:
         robot = scene.add_robot(*map_spec.start_xy, cfg.base.start_yaw_rad)
-        robot.reset_arm(ARM_HOME_RAD, 0.085)
+        robot.reset_arm(CARRY_Q_RAD, 0.085)
         scene.step(round(0.5 / cfg.sim.physics_dt_s))
         t = time.perf_counter()
         scene.step(steps)

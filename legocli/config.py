@@ -28,11 +28,13 @@ BRICK_URDF_DIR = URDF_DIR / "bricks"
 class SimConfig:
     """Physics settings. Time is counted in integer physics steps (see :attr:`steps_per_control`)."""
 
-    physics_dt_s: float = 1.0 / 240.0
-    control_dt_s: float = 1.0 / 120.0
+    # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
+    # 10-link multibody), so 240 Hz would halve the real-time factor with no visible gain in
+    # accuracy (measured: stop and localization errors alike).
+    physics_dt_s: float = 1.0 / 120.0
+    control_dt_s: float = 1.0 / 60.0
     solver_iterations: int = 10
     brick_sleeping: bool = True
-    settle_time_s: float = 1.0
 
     @property
     def steps_per_control(self) -> int:
@@ -54,13 +56,18 @@ class BaseConfig:
     turn_rate_final_radps: float = 0.5
     max_speed_mps: float = 1.0
     max_turn_rate_radps: float = 1.5
+    max_accel_mps2: float = 1.0
+    max_angular_accel_radps2: float = 2.0
     lyapunov_kp: float = 10.0
     lyapunov_ktheta: float = 10.0
     pose_noise_xy_m: float = 0.01
     pose_noise_yaw_rad: float = 0.01
     estimator_gain: float = 0.02
     stop_distance_m: float = 0.9
-    settle_before_look_s: float = 0.5
+    relocalize_time_s: float = 2.0
+    arrival_check_time_s: float = 0.5
+    arrival_yaw_tolerance_rad: float = 0.01
+    max_arrival_corrections: int = 2
     start_yaw_rad: float = 0.0
 
 
@@ -124,6 +131,7 @@ class WorldConfig:
 
     area_radius_m: float = 0.15
     drop_height_m: float = 0.003
+    settle_time_s: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -132,6 +140,15 @@ class MissionConfig:
 
     assignment: int = 1
     max_mission_time_s: float = 1200.0
+
+
+@dataclass(frozen=True)
+class TraceConfig:
+    """The run's MCAP trace (``trace.mcap``, see :mod:`legocli.trace`)."""
+
+    tf_rate_hz: float = 30.0
+    image_format: str = "png"
+    enabled: bool = True
 
 
 @dataclass(frozen=True)
@@ -144,6 +161,7 @@ class Config:
     vision: VisionConfig = field(default_factory=VisionConfig)
     world: WorldConfig = field(default_factory=WorldConfig)
     mission: MissionConfig = field(default_factory=MissionConfig)
+    trace: TraceConfig = field(default_factory=TraceConfig)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready nested dict."""

@@ -16,12 +16,33 @@ def test_turn_takes_the_short_way_at_constant_rate():
     assert t.duration_s == pytest.approx((math.pi / 2) / 0.3)
 
 
-def test_drive_duration_is_distance_over_speed_and_reference_moves_uniformly():
-    d = plan_drive(0, 0, 3, 4, 0.5)
-    assert d.duration_s == pytest.approx(10.0)
+def test_small_turn_slows_down_so_the_ramps_cancel():
+    t = plan_turn(0.0, 0.02, 0.5, 2.0)  # sqrt(2 * 0.02) = 0.2 rad/s < 0.5
+    assert t.omega_radps == pytest.approx(0.2)
+    assert t.duration_s == pytest.approx(0.1)
+    assert t.duration_s >= abs(t.omega_radps) / 2.0 - 1e-12
+    assert plan_turn(1.0, 1.0, 0.5, 2.0).duration_s == 0.0
+
+
+def test_drive_duration_is_distance_over_speed_plus_the_ramp():
+    d = plan_drive(0, 0, 3, 4, 0.5, 1.0)
+    assert d.duration_s == pytest.approx(10.0 + 0.5)
     assert d.heading_rad == pytest.approx(math.atan2(4, 3))
-    assert d.reference(5.0)[:2] == pytest.approx((1.5, 2.0))
-    assert d.reference(20.0)[:2] == pytest.approx((3.0, 4.0))
+    # Ramp up for 0.5 s covers 0.125 m; then uniform motion at 0.5 m/s.
+    assert d.progress(0.5) == pytest.approx((0.125, 0.5))
+    assert d.progress(5.0) == pytest.approx((0.125 + 0.5 * 4.5, 0.5))
+    x, y, yaw, v = d.reference(5.25)
+    assert (x, y) == pytest.approx((0.6 * 2.5, 0.8 * 2.5)) and v == pytest.approx(0.5)
+    assert d.reference(20.0) == pytest.approx((3.0, 4.0, math.atan2(4, 3), 0.0))
+
+
+def test_short_drive_is_a_triangle_and_ends_at_rest():
+    d = plan_drive(0, 0, 0.09, 0, 0.5, 1.0)  # v_peak = sqrt(0.09) = 0.3 m/s
+    assert d.peak_speed_mps == pytest.approx(0.3)
+    assert d.duration_s == pytest.approx(0.6)
+    assert d.progress(0.3) == pytest.approx((0.045, 0.3))
+    assert d.progress(0.6) == pytest.approx((0.09, 0.0))
+    assert plan_drive(1, 1, 1, 1, 0.5, 1.0).duration_s == 0.0
 
 
 @pytest.mark.parametrize(("dx", "dy"), [(1, 1), (-1, 1), (-1, -1), (1, -1)])

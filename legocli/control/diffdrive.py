@@ -27,3 +27,8 @@ def saturate_twist(
     v = max(-max_speed_mps, min(max_speed_mps, v_mps))
     w = max(-max_turn_rate_radps, min(max_turn_rate_radps, omega_radps))
     return v, w
+
+
+def rate_limit(previous: float, target: float, max_step: float) -> float:
+    """Move from ``previous`` towards ``target`` by at most ``max_step`` (acceleration limiting)."""
+    return previous + max(-max_step, min(max_step, target - previous))

@@ -54,6 +54,10 @@ class PoseEstimator:
             self.pose.yaw_rad = wrap_angle(self.pose.yaw_rad + dyaw)
         self._last_wheels = (left_angle_rad, right_angle_rad)
 
+    def reset(self, x_m: float, y_m: float, yaw_rad: float) -> None:
+        """Replace the estimate (e.g. by the mean of many readings taken while standing still)."""
+        self.pose = PoseEstimate(x_m, y_m, wrap_angle(yaw_rad))
+
     def correct(self, x_m: float, y_m: float, yaw_rad: float) -> None:
         """Blend in one absolute pose measurement."""
         g = self._gain

@@ -17,8 +17,7 @@ def steps_per_control(physics_dt_s: float, control_dt_s: float) -> int:
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
         raise ConfigError(
-            "control_dt_s / physics_dt_s must be a whole number, "
-            f"got {control_dt_s}/{physics_dt_s} = {ratio:.6g}"
+            f"control_dt_s / physics_dt_s must be a whole number, got {control_dt_s}/{physics_dt_s} = {ratio:.6g}"
         )
     return n
 

@@ -224,3 +224,16 @@ def joint_limits(urdf_path: str | Path, joint_name: str) -> JointLimits:
         velocity=_limit_value(joint, "velocity", math.inf, path),
         effort=_limit_value(joint, "effort", math.inf, path),
     )
+
+
+def rigid_ancestor(urdf_path: str | Path, link: str) -> str:
+    """The nearest ancestor of ``link`` (or the link itself) not attached to its parent by a fixed joint.
+
+    This is the body a physics engine merges ``link`` into when it merges fixed links.
+    """
+    path, tree = _tree(urdf_path)
+    if link not in tree.links:
+        raise InputFileError(path, None, f"no link named {link!r}")
+    while link in tree.joint_of_child and tree.joint_of_child[link].joint_type == "fixed":
+        link = tree.joint_of_child[link].parent
+    return link

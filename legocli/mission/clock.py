@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from legocli.config import Config
+from legocli.control.averaging import mean_pose
+from legocli.control.diffdrive import rate_limit, wheel_speeds
 from legocli.control.estimator import PoseEstimate, PoseEstimator
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
@@ -13,9 +15,10 @@ from legocli.sim.sensors import PoseSensor
 class ControlLoop:
     """Steps physics at the control rate and keeps the pose estimate up to date.
 
-    Every control step: apply the commanded wheel speeds, step physics ``steps_per_control``
-    times, integrate odometry, blend in one pose-sensor reading. Hooks (``on_step``) let a recorder
-    sample the state without the loop knowing about traces.
+    Every control step: limit the commanded body twist's rate of change (the base's acceleration
+    limits, which also keep the wheels from slipping), apply it as wheel speeds, step physics
+    ``steps_per_control`` times, integrate odometry, blend in one pose-sensor reading. Hooks
+    (``on_step``) let a recorder sample the state without the loop knowing about traces.
     """
 
     def __init__(self, cfg: Config, scene: Scene, sensor: PoseSensor, initial: PoseEstimate) -> None:
@@ -25,12 +28,15 @@ class ControlLoop:
         self.sensor = sensor
         self.steps_per_control = cfg.sim.steps_per_control
         self.control_dt_s = cfg.sim.control_dt_s
-        self.estimator = PoseEstimator(
-            initial, cfg.base.wheel_radius_m, cfg.base.wheel_separation_m, cfg.base.estimator_gain
-        )
+        base = cfg.base
+        self._dv = base.max_accel_mps2 * self.control_dt_s
+        self._dw = base.max_angular_accel_radps2 * self.control_dt_s
+        self.twist = (0.0, 0.0)
+        self.estimator = PoseEstimator(initial, base.wheel_radius_m, base.wheel_separation_m, base.estimator_gain)
         self.estimator.predict(*self.robot.wheel_angles())
         self.mission_start_step = scene.steps
         self.on_step: list[Callable[[ControlLoop], None]] = []
+        self._last_reading = (initial.x_m, initial.y_m, initial.yaw_rad)
 
     @property
     def mission_time_s(self) -> float:
@@ -42,16 +48,40 @@ class ControlLoop:
         """The current pose estimate (never ground truth)."""
         return self.estimator.pose
 
-    def step(self, left_radps: float, right_radps: float) -> None:
-        """One control step with the given wheel speed targets."""
-        self.robot.set_wheel_speeds(left_radps, right_radps)
+    def step(self, v_mps: float, omega_radps: float) -> None:
+        """One control step commanding a body twist (acceleration-limited)."""
+        v = rate_limit(self.twist[0], v_mps, self._dv)
+        w = rate_limit(self.twist[1], omega_radps, self._dw)
+        self.twist = (v, w)
+        self.robot.set_wheel_speeds(*wheel_speeds(v, w, self.cfg.base.wheel_radius_m, self.cfg.base.wheel_separation_m))
         self.scene.step(self.steps_per_control)
         self.estimator.predict(*self.robot.wheel_angles())
-        self.estimator.correct(*self.sensor.read())
+        self._last_reading = self.sensor.read()
+        self.estimator.correct(*self._last_reading)
         for hook in self.on_step:
             hook(self)
 
     def hold(self, duration_s: float) -> None:
-        """Stand still (wheels braked by their velocity motors) for ``duration_s``."""
+        """Stand still (commanding zero twist) for ``duration_s``."""
         for _ in range(round(duration_s / self.control_dt_s)):
             self.step(0.0, 0.0)
+
+    def stop(self) -> None:
+        """Command zero twist until the acceleration limits have brought the base to rest."""
+        while self.twist != (0.0, 0.0):
+            self.step(0.0, 0.0)
+
+    def relocalize(self, duration_s: float) -> PoseEstimate:
+        """Stand still and replace the estimate by the mean of the pose readings meanwhile.
+
+        Standing still, odometry adds nothing, and averaging n readings shrinks the sensor noise by
+        sqrt(n): with sigma 0.01 and 1 s at 120 Hz, about 1 mm and 1 mrad — what the upper camera's
+        0.9 m lever arm needs for millimetre localization.
+        """
+        self.stop()
+        readings = []
+        for _ in range(max(1, round(duration_s / self.control_dt_s))):
+            self.step(0.0, 0.0)
+            readings.append(self._last_reading)
+        self.estimator.reset(*mean_pose(readings))
+        return self.pose

@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from legocli.config import BaseConfig
-from legocli.control.diffdrive import saturate_twist, wheel_speeds
+from legocli.control.diffdrive import saturate_twist
 from legocli.control.lyapunov import lyapunov_command
+from legocli.geometry.angles import angle_diff
 from legocli.mission.clock import ControlLoop
 from legocli.planning.turn_drive_turn import Turn, heading_to, plan_drive, plan_turn
 
@@ -27,22 +28,24 @@ class BaseDriver:
         self.base = base
 
     def _turn(self, turn: Turn) -> None:
-        left, right = wheel_speeds(0.0, turn.omega_radps, self.base.wheel_radius_m, self.base.wheel_separation_m)
+        # Acceleration ramps are symmetric, so the angle lost ramping up is regained ramping down
+        # (plan_turn sees to it) and t = angle / omega stays exact.
         for _ in range(round(turn.duration_s / self.loop.control_dt_s)):
-            self.loop.step(left, right)
+            self.loop.step(0.0, turn.omega_radps)
+        self.loop.stop()
 
     def turn_to(self, yaw_rad: float, turn_rate_radps: float) -> None:
         """Open-loop-in-time rotation on the spot, planned from the current estimate."""
-        self._turn(plan_turn(self.loop.pose.yaw_rad, yaw_rad, turn_rate_radps))
+        self._turn(plan_turn(self.loop.pose.yaw_rad, yaw_rad, turn_rate_radps, self.base.max_angular_accel_radps2))
 
     def drive_to(self, x_m: float, y_m: float) -> float:
         """Straight drive at constant speed with the Lyapunov correction; returns planned distance."""
         p = self.loop.pose
-        drive = plan_drive(p.x_m, p.y_m, x_m, y_m, self.base.drive_speed_mps)
+        drive = plan_drive(p.x_m, p.y_m, x_m, y_m, self.base.drive_speed_mps, self.base.max_accel_mps2)
         n = round(drive.duration_s / self.loop.control_dt_s)
         dt = self.loop.control_dt_s
         for k in range(n):
-            x_ref, y_ref, yaw_ref = drive.reference((k + 1) * dt)
+            x_ref, y_ref, yaw_ref, v_ref = drive.reference((k + 1) * dt)
             est = self.loop.pose
             v, w = lyapunov_command(
                 est.x_m,
@@ -51,14 +54,29 @@ class BaseDriver:
                 x_ref,
                 y_ref,
                 yaw_ref,
-                drive.speed_mps,
+                v_ref,
                 0.0,
                 self.base.lyapunov_kp,
                 self.base.lyapunov_ktheta,
             )
             v, w = saturate_twist(v, w, self.base.max_speed_mps, self.base.max_turn_rate_radps)
-            self.loop.step(*wheel_speeds(v, w, self.base.wheel_radius_m, self.base.wheel_separation_m))
-        return drive.speed_mps * drive.duration_s
+            self.loop.step(v, w)
+        return drive.distance_m
+
+    def arrive(self, x_m: float, y_m: float, yaw_rad: float) -> int:
+        """Re-localize at the goal and correct the heading until within tolerance.
+
+        Returns:
+            The number of corrections made (at most ``base.max_arrival_corrections``).
+        """
+        corrections = 0
+        while corrections < self.base.max_arrival_corrections:
+            est = self.loop.relocalize(self.base.arrival_check_time_s)
+            if abs(angle_diff(yaw_rad, est.yaw_rad)) <= self.base.arrival_yaw_tolerance_rad:
+                break
+            self.turn_to(yaw_rad, self.base.turn_rate_final_radps)
+            corrections += 1
+        return corrections
 
     def move_to(self, x_m: float, y_m: float, yaw_rad: float) -> DriveReport:
         """Turn towards the goal, drive to it, turn to the final heading (each from the estimate)."""
@@ -69,5 +87,5 @@ class BaseDriver:
             self.turn_to(heading_to(p.x_m, p.y_m, x_m, y_m), self.base.turn_rate_first_radps)
             distance = self.drive_to(x_m, y_m)
         self.turn_to(yaw_rad, self.base.turn_rate_final_radps)
-        self.loop.step(0.0, 0.0)
+        self.loop.stop()
         return DriveReport(self.loop.mission_time_s - t0, distance)

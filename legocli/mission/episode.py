@@ -8,6 +8,7 @@ from legocli.config import Config
 from legocli.control.estimator import PoseEstimate
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
+from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes, LookResult, in_area
@@ -16,9 +17,6 @@ from legocli.mission.seeds import EPISODE_STREAM, child_rng
 from legocli.planning.turn_drive_turn import stop_pose_facing
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
-
-ARM_HOME_RAD = (0.0, -2.0, 2.2, -1.77, -1.5708, 0.0)
-"""Carry pose: arm folded over the base, out of the upper camera's view (see kinematics docs)."""
 
 
 class Episode:
@@ -51,7 +49,7 @@ class Episode:
         with Scene(cfg, self.world.bricks) as scene:
             sx, sy = self.map.start_xy
             robot = scene.add_robot(sx, sy, cfg.base.start_yaw_rad)
-            robot.reset_arm(ARM_HOME_RAD, 0.085)
+            robot.reset_arm(CARRY_Q_RAD, 0.085)
             # Let the robot come to rest on its wheels before the clock starts.
             scene.step(round(0.5 / cfg.sim.physics_dt_s))
             sensor = PoseSensor(robot, self.rng, cfg.base.pose_noise_xy_m, cfg.base.pose_noise_yaw_rad)
@@ -84,8 +82,10 @@ class Episode:
         p = self.loop.pose
         target = stop_pose_facing(cx, cy, p.x_m, p.y_m, self.cfg.base.stop_distance_m)
         self.driver.move_to(*target)
-        self.loop.hold(self.cfg.base.settle_before_look_s)
-        est = self.loop.pose
+        corrections = self.driver.arrive(*target)
+        if corrections:
+            self.event("corrected", f"area {area}: heading corrected {corrections} time(s) on arrival", area)
+        est = self.loop.relocalize(self.cfg.base.relocalize_time_s)
         est_pose = (est.x_m, est.y_m, est.yaw_rad)
         self.event("arrived", f"area {area} at ({est.x_m:.3f}, {est.y_m:.3f})", area)
         look = self.eyes.look(self.scene, est_pose)
