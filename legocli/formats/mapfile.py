@@ -144,9 +144,7 @@ def _parse_point(line: str | None, number: int, label: str, path: str) -> tuple[
     values = []
     for token in tokens:
         if token.lower() in _NON_FINITE:
-            raise MapFormatError(
-                path, number, f"expected two finite numbers 'x y' for {label}, got {token!r}"
-            )
+            raise MapFormatError(path, number, f"expected two finite numbers 'x y' for {label}, got {token!r}")
         if not _NUMBER_RE.fullmatch(token):
             raise MapFormatError(path, number, f"{expected}, got {token!r}")
         value = float(token)

@@ -120,9 +120,7 @@ def _parse_line(line: str, number: int, path: str) -> tuple[bool, OutputRecord]:
         raise InputFileError(path, number, f"expected a class 0-{NUM_CLASSES - 1}, got {brick_class}")
     expected_name = brick(brick_class).name
     if name != expected_name:
-        raise InputFileError(
-            path, number, f"expected name {expected_name} for class {brick_class}, got {name}"
-        )
+        raise InputFileError(path, number, f"expected name {expected_name} for class {brick_class}, got {name}")
     return area_match is not None, OutputRecord(area, brick_class, float(x_text), float(y_text))
 
 
@@ -149,8 +147,6 @@ def parse_output(text: str, path: str | Path = "<OUTPUT.txt>") -> list[OutputRec
         if first_has_area is None:
             first_has_area = has_area
         elif has_area != first_has_area:
-            raise InputFileError(
-                path, number, "expected the same line format as line 1 (with or without AREA)"
-            )
+            raise InputFileError(path, number, "expected the same line format as line 1 (with or without AREA)")
         records.append(record)
     return records

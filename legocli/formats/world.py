@@ -300,9 +300,7 @@ def load_world(path: str | Path) -> WorldSpec:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
-        raise WorldFormatError(
-            str(path), line, f"expected UTF-8 text, got byte 0x{data[exc.start]:02x}"
-        ) from None
+        raise WorldFormatError(str(path), line, f"expected UTF-8 text, got byte 0x{data[exc.start]:02x}") from None
     return parse_world(text, path)
 
 
