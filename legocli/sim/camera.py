@@ -3,7 +3,9 @@
 The camera pose is an OPTICAL frame (z along the optical axis, x to the image right, y to the image
 bottom). PyBullet's view matrix is OpenGL's (looking along -z, y up), so the eye looks at
 ``eye + z_opt`` with ``up = -y_opt``. Rows of the returned image go top to bottom, columns left to
-right, so pixel (row r, col c) has its centre at image coordinates (u, v) = (c + 0.5, r + 0.5).
+right. PyBullet's TinyRenderer samples pixel (row r, col c) at image point (u, v) = (c, r + 1),
+not at its centre (c + 0.5, r + 0.5); ``perception.camera.CameraModel.from_config`` accounts for
+that half-pixel shift (a render test pins it to 0.1 px).
 """
 
 from __future__ import annotations
