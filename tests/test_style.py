@@ -1,0 +1,35 @@
+"""Ruff lint and format run inside the tests, so CI enforces them."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _ruff() -> list[str]:
+    exe = shutil.which("ruff")
+    if exe is None:
+        pytest.skip("ruff is not installed (pip install -e '.[test]')")
+    return [exe]
+
+
+def test_ruff_check():
+    res = subprocess.run(
+        [*_ruff(), "check", "legocli", "tests", "benchmarks"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_ruff_format():
+    res = subprocess.run(
+        [*_ruff(), "format", "--check", "legocli", "tests", "benchmarks"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_python_version():
+    assert sys.version_info[:2] >= (3, 11)
