@@ -61,9 +61,7 @@ def test_se2_composition_is_the_reports_homogeneous_transform():
 
 
 def test_invert_and_apply():
-    T = se3_from_se2(0.3, -0.2, 1.1, 0.5) @ np.block(
-        [[rpy_to_matrix(0.1, 0.2, 0.3), np.zeros((3, 1))], [0, 0, 0, 1]]
-    )
+    T = se3_from_se2(0.3, -0.2, 1.1, 0.5) @ np.block([[rpy_to_matrix(0.1, 0.2, 0.3), np.zeros((3, 1))], [0, 0, 0, 1]])
     p = np.array([[0.1, 0.2, 0.3], [-1.0, 2.0, 0.5]])
     assert apply(invert(T), apply(T, p)) == pytest.approx(p)
     assert invert(T) @ T == pytest.approx(np.eye(4))

@@ -33,9 +33,7 @@ def test_pure_layers_import_only_numpy_and_pure_legocli(layer):
             top = name.split(".")[0]
             assert top not in HEAVY, f"{path} imports {name}"
             if top == "legocli":
-                assert any(name == a or name.startswith(a + ".") for a in allowed_legocli), (
-                    f"{path} imports {name}"
-                )
+                assert any(name == a or name.startswith(a + ".") for a in allowed_legocli), f"{path} imports {name}"
 
 
 def test_only_sim_imports_pybullet():

@@ -209,9 +209,7 @@ def test_random_text_only_raises_map_format_error(text):
         assert exc.line is None or exc.line >= 1
 
 
-_TOKENS = st.sampled_from(
-    ["", " ", "\t", "0", "1", "-1", "16", "15", "4.0", "nan", "inf", "1e999", "x", "0 1"]
-)
+_TOKENS = st.sampled_from(["", " ", "\t", "0", "1", "-1", "16", "15", "4.0", "nan", "inf", "1e999", "x", "0 1"])
 
 
 @st.composite

@@ -12,9 +12,7 @@ from legocli.formats.output import OutputRecord, format_line, format_output, par
 
 
 def test_assignment_1_2_exact_string():
-    assert (
-        format_line((1, 9, -3.006161, 3.007852), 1) == "LEGO class: 9, name: X2_Y2_Z2, x:-3.00616, y:3.00785"
-    )
+    assert format_line((1, 9, -3.006161, 3.007852), 1) == "LEGO class: 9, name: X2_Y2_Z2, x:-3.00616, y:3.00785"
     assert format_line((4, 0, 1.0, 2.5), 2) == "LEGO class: 0, name: X1_Y1_Z2, x:1.00000, y:2.50000"
 
 
@@ -29,8 +27,7 @@ def test_assignment_3_exact_string():
 def test_format_output_lines_and_negative_zero():
     text = format_output([(1, 9, -3.0657, 2.8435), (2, 0, -0.0000001, 2.8627)], 1)
     assert text == (
-        "LEGO class: 9, name: X2_Y2_Z2, x:-3.06570, y:2.84350\n"
-        "LEGO class: 0, name: X1_Y1_Z2, x:0.00000, y:2.86270\n"
+        "LEGO class: 9, name: X2_Y2_Z2, x:-3.06570, y:2.84350\nLEGO class: 0, name: X1_Y1_Z2, x:0.00000, y:2.86270\n"
     )
     assert format_output([], 3) == ""
 

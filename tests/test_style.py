@@ -1,5 +1,6 @@
 """Ruff lint and format run inside the tests, so CI enforces them."""
 
+import importlib.util
 import shutil
 import subprocess
 import sys
@@ -11,9 +12,12 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _ruff() -> list[str]:
+    # The ruff of this interpreter's environment first, so a bare `pytest` from any venv works.
+    if importlib.util.find_spec("ruff") is not None:
+        return [sys.executable, "-m", "ruff"]
     exe = shutil.which("ruff")
     if exe is None:
-        pytest.skip("ruff is not installed (pip install -e '.[test]')")
+        pytest.fail("ruff is not installed (pip install -e '.[test]')")
     return [exe]
 
 

@@ -41,9 +41,7 @@ def _world() -> WorldSpec:
         bricks=(
             BrickPlacement(0, 1, (1.946, 1.886, 0.0), (0.0, 0.0, 0.0, 1.0), "standing", (1.0, 0.0, 0.0, 1.0)),
             BrickPlacement(8, 1, (1.916, 2.086, 0.0315), (S, 0.0, 0.0, S), "lying", (0.2, 0.4, 0.6, 1.0)),
-            BrickPlacement(
-                10, 3, (0.118, -1.962, 0.057), (1.0, 0.0, 0.0, 0.0), "upside_down", (1, 1, 1, 1.0)
-            ),
+            BrickPlacement(10, 3, (0.118, -1.962, 0.057), (1.0, 0.0, 0.0, 0.0), "upside_down", (1, 1, 1, 1.0)),
         ),
     )
 
@@ -217,12 +215,8 @@ def test_random_jsonish_text_only_raises_world_format_error(text):
 
 
 def _json_values():
-    scalars = (
-        st.none() | st.booleans() | st.integers(-20, 20) | st.floats(allow_nan=True) | st.text(max_size=5)
-    )
-    return st.recursive(
-        scalars, lambda kids: st.lists(kids, max_size=4) | st.dictionaries(st.text(max_size=5), kids)
-    )
+    scalars = st.none() | st.booleans() | st.integers(-20, 20) | st.floats(allow_nan=True) | st.text(max_size=5)
+    return st.recursive(scalars, lambda kids: st.lists(kids, max_size=4) | st.dictionaries(st.text(max_size=5), kids))
 
 
 @settings(max_examples=400, deadline=None, derandomize=True, database=None)
@@ -244,9 +238,7 @@ def test_random_field_values_only_raise_world_format_error(key, value):
 
 
 def test_dumps_json_is_canonical_and_refuses_nan():
-    assert (
-        dumps_json({"b": 0.1, "a": [1, 2.5e-10]}) == '{\n  "a": [\n    1,\n    2.5e-10\n  ],\n  "b": 0.1\n}\n'
-    )
+    assert dumps_json({"b": 0.1, "a": [1, 2.5e-10]}) == '{\n  "a": [\n    1,\n    2.5e-10\n  ],\n  "b": 0.1\n}\n'
     with pytest.raises(ValueError):
         dumps_json({"x": float("nan")})
 
