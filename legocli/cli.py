@@ -28,10 +28,11 @@ def _fail(err: LegoError) -> None:
 ASSIGNMENT = click.option(
     "--assignment",
     "-a",
-    type=click.IntRange(1, 1),
+    type=click.IntRange(1, 2),
     default=1,
     show_default=True,
-    help="Which assignment of the course to run (1: find, localize and classify one brick per area).",
+    help="Which assignment of the course to run: 1 find, localize and classify one brick per area; "
+    "2 also pick each brick and drop it into the basket of its class.",
 )
 SEED = click.option(
     "--seed",
@@ -152,3 +153,8 @@ def world(assignment: int, seed: int, map_path: Path | None, out_file: Path) -> 
 def main() -> None:
     """Console-script entry point."""
     cli(prog_name="legocli")
+
+
+from legocli.sweep.command import sweep_command  # noqa: E402 - imports only click; the sweep loads lazily
+
+cli.add_command(sweep_command, "sweep")

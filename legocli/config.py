@@ -64,6 +64,8 @@ class BaseConfig:
     pose_noise_yaw_rad: float = 0.01
     estimator_gain: float = 0.02
     stop_distance_m: float = 0.9
+    # Half-diagonal of the 0.90 x 0.58 m body plus a margin: what turning on the spot sweeps.
+    turning_radius_m: float = 0.6
     relocalize_time_s: float = 2.0
     arrival_check_time_s: float = 0.5
     arrival_yaw_tolerance_rad: float = 0.01
@@ -126,6 +128,38 @@ class VisionConfig:
 
 
 @dataclass(frozen=True)
+class ArmConfig:
+    """The UR5's motion limits and the pick-and-place procedure (report ch. 3)."""
+
+    joint_speed_limit_radps: float = 3.0
+    joint_accel_limit_radps2: float = 8.0
+    min_segment_s: float = 0.3
+    approach_height_m: float = 0.10
+    lift_height_m: float = 0.12
+    grip_margin_m: float = 0.02
+    grip_squeeze_m: float = 0.006
+    min_grasp_height_m: float = 0.018
+    gripper_time_s: float = 0.35
+    grip_settle_steps: int = 15
+    release_height_above_basket_m: float = 0.12
+    reach_min_m: float = 0.62
+    reach_max_m: float = 0.95
+    reach_lateral_m: float = 0.2
+    pick_distance_m: float = 0.75
+    basket_stop_distance_m: float = 0.75
+    ik_restarts: int = 12
+
+
+@dataclass(frozen=True)
+class BasketConfig:
+    """Baskets: open boxes at the map's basket positions."""
+
+    inner_size_m: float = 0.30
+    wall_height_m: float = 0.10
+    wall_thickness_m: float = 0.01
+
+
+@dataclass(frozen=True)
 class WorldConfig:
     """World generation."""
 
@@ -157,6 +191,8 @@ class Config:
 
     sim: SimConfig = field(default_factory=SimConfig)
     base: BaseConfig = field(default_factory=BaseConfig)
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    baskets: BasketConfig = field(default_factory=BasketConfig)
     cameras: CamerasConfig = field(default_factory=CamerasConfig)
     vision: VisionConfig = field(default_factory=VisionConfig)
     world: WorldConfig = field(default_factory=WorldConfig)

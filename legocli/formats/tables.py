@@ -24,7 +24,11 @@ def kpi_table(summary: dict) -> Table:
     )
     table.add_row("KPI-1-3", "classification error rate", f"{kpi['KPI-1-3_classification_error_rate']:.1%}")
     if "KPI-2-1_arm_time_median_s" in kpi:
-        table.add_row("KPI-2-1", "arm time per brick, median", f"{kpi['KPI-2-1_arm_time_median_s']:.2f} s")
+        arm = kpi["KPI-2-1_arm_time_median_s"]
+        table.add_row("KPI-2-1", "arm time per brick (pick + store), median", "—" if arm is None else f"{arm:.2f} s")
+        table.add_row(
+            "", "bricks in the basket of their class", f"{kpi['bricks_in_right_basket']} / {summary['bricks_in_world']}"
+        )
     if "KPI-3-1_mission_time_s" in kpi:
         table.add_row("KPI-3-1", "assignment 3 mission time", f"{kpi['KPI-3-1_mission_time_s']:.2f} s")
     table.add_section()
@@ -41,14 +45,23 @@ def kpi_table(summary: dict) -> Table:
 def bricks_table(summary: dict) -> Table:
     """Per-brick table: true vs estimated class and position error."""
     table = Table(title="bricks")
-    for col in ("area", "true class", "estimated class", "error", "ok"):
-        table.add_column(col, justify="right" if col == "error" else "left")
+    baskets = any("delivered_basket" in b for b in summary["bricks"])
+    cols = ["area", "true class", "estimated class", "error", "ok"] + (["basket", "arm time"] if baskets else [])
+    for col in cols:
+        table.add_column(col, justify="right" if col in ("error", "arm time") else "left")
     for b in summary["bricks"]:
-        table.add_row(
+        row = [
             str(b["area"]),
             b.get("true_name", "—"),
             b.get("estimated_name", "—"),
             _mm(b["localization_error_m"]),
             "[green]✓[/]" if b["correct_class"] else "[red]✗[/]",
-        )
+        ]
+        if baskets:
+            delivered = b.get("delivered_basket")
+            good = delivered is not None and delivered == b.get("true_class")
+            row.append(("[green]" if good else "[red]") + ("—" if delivered is None else str(delivered)) + "[/]")
+            arm = b.get("arm_time_s")
+            row.append("—" if arm is None else f"{arm:.2f} s")
+        table.add_row(*row)
     return table

@@ -32,6 +32,7 @@ class ControlLoop:
         self._dv = base.max_accel_mps2 * self.control_dt_s
         self._dw = base.max_angular_accel_radps2 * self.control_dt_s
         self.twist = (0.0, 0.0)
+        self._braked = False
         self.estimator = PoseEstimator(initial, base.wheel_radius_m, base.wheel_separation_m, base.estimator_gain)
         self.estimator.predict(*self.robot.wheel_angles())
         self.mission_start_step = scene.steps
@@ -52,8 +53,16 @@ class ControlLoop:
         """One control step commanding a body twist (acceleration-limited)."""
         v = rate_limit(self.twist[0], v_mps, self._dv)
         w = rate_limit(self.twist[1], omega_radps, self._dw)
+        if (v, w) == (0.0, 0.0):
+            if not self._braked:
+                self.robot.brake()
+                self._braked = True
+        else:
+            self.robot.set_wheel_speeds(
+                *wheel_speeds(v, w, self.cfg.base.wheel_radius_m, self.cfg.base.wheel_separation_m)
+            )
+            self._braked = False
         self.twist = (v, w)
-        self.robot.set_wheel_speeds(*wheel_speeds(v, w, self.cfg.base.wheel_radius_m, self.cfg.base.wheel_separation_m))
         self.scene.step(self.steps_per_control)
         self.estimator.predict(*self.robot.wheel_angles())
         self._last_reading = self.sensor.read()

@@ -2,19 +2,25 @@
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import replace
 
 from legocli.config import Config
 from legocli.control.estimator import PoseEstimate
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
+from legocli.mission.arm import ArmDriver
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes, LookResult, in_area
+from legocli.mission.pick import pick, plan_standing_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, child_rng
+from legocli.planning.stops import clear_stop_pose
 from legocli.planning.turn_drive_turn import stop_pose_facing
+from legocli.sim.grasp import Grasp
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
 
@@ -47,6 +53,8 @@ class Episode:
         t_setup = time.perf_counter()
         cfg = self.cfg
         with Scene(cfg, self.world.bricks) as scene:
+            if cfg.mission.assignment >= 2:
+                scene.add_baskets(self.map.baskets_xy)
             sx, sy = self.map.start_xy
             robot = scene.add_robot(sx, sy, cfg.base.start_yaw_rad)
             robot.reset_arm(CARRY_Q_RAD, 0.085)
@@ -56,11 +64,17 @@ class Episode:
             self.loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
             self.driver = BaseDriver(self.loop, cfg.base)
             self.eyes = Eyes(cfg)
+            if cfg.mission.assignment >= 2:
+                self.arm = ArmDriver(self.loop, cfg.arm, self.rng)
+                self.grasp = Grasp(robot, list(scene.brick_bodies))
             self.scene = scene
             t_start = time.perf_counter()
             self.result.setup_wall_time_s = t_start - t_setup
             self.event("start", f"assignment {cfg.mission.assignment}, seed {self.seed}")
-            self._assignment1()
+            if cfg.mission.assignment == 1:
+                self._assignment1()
+            else:
+                self._assignment2()
             self.result.wall_time_s = time.perf_counter() - t_start
             self.result.mission_time_s = self.loop.mission_time_s
             self.result.mission_steps = scene.steps - self.loop.mission_start_step
@@ -103,28 +117,98 @@ class Episode:
         self.event("looked", f"area {area}: {len(look.seen)} detection(s)", area)
         return look
 
+    def _report_one(self, area: int, look: LookResult) -> int | None:
+        """Report the one brick of an area (assignments 1-2); returns the report's index or None."""
+        centre = self.map.areas_xy[area - 1]
+        inside = [s for s in look.seen if in_area(s.xy_world_m, centre, self.world.area_radius_m)]
+        if not inside:
+            self.result.failures.append(f"area {area}: no brick detected")
+            self.event("failed", f"area {area}: no brick detected", area)
+            return None
+        # One brick per area: the detection nearest the centre is it.
+        best = min(inside, key=lambda s: (s.xy_world_m[0] - centre[0]) ** 2 + (s.xy_world_m[1] - centre[1]) ** 2)
+        self.result.reports.append(
+            BrickReport(
+                area=area,
+                estimated_class=best.class_index,
+                class_confidence=best.confidence,
+                estimated_xy_m=best.xy_world_m,
+                estimated_yaw_rad=best.yaw_rad,
+                seen_at_s=round(self.loop.mission_time_s, 6),
+            )
+        )
+        x, y = best.xy_world_m
+        self.event("classified", f"area {area}: class {best.class_index} at ({x:.4f}, {y:.4f})", area)
+        return len(self.result.reports) - 1
+
     def _assignment1(self) -> None:
         """Visit the areas in order; report the one brick of each (report §2.0.1)."""
-        radius = self.world.area_radius_m
         for area in range(1, len(self.map.areas_xy) + 1):
-            look = self._visit(area)
-            centre = self.map.areas_xy[area - 1]
-            inside = [s for s in look.seen if in_area(s.xy_world_m, centre, radius)]
-            if not inside:
-                self.result.failures.append(f"area {area}: no brick detected")
-                self.event("failed", f"area {area}: no brick detected", area)
-                continue
-            # One brick per area in assignment 1: the detection nearest the centre is it.
-            best = min(inside, key=lambda s: (s.xy_world_m[0] - centre[0]) ** 2 + (s.xy_world_m[1] - centre[1]) ** 2)
-            self.result.reports.append(
-                BrickReport(
-                    area=area,
-                    estimated_class=best.class_index,
-                    class_confidence=best.confidence,
-                    estimated_xy_m=best.xy_world_m,
-                    estimated_yaw_rad=best.yaw_rad,
-                    seen_at_s=round(self.loop.mission_time_s, 6),
-                )
-            )
-            x, y = best.xy_world_m
-            self.event("classified", f"area {area}: class {best.class_index} at ({x:.4f}, {y:.4f})", area)
+            self._report_one(area, self._visit(area))
+
+    def _assignment2(self) -> None:
+        """Visit the areas in order; report, pick and store the one brick of each (report §2.0.2)."""
+        for area in range(1, len(self.map.areas_xy) + 1):
+            index = self._report_one(area, self._visit(area))
+            if index is not None:
+                self._collect(index)
+
+    # --- pick and place ------------------------------------------------------------------------
+    def _est(self) -> tuple[float, float, float]:
+        p = self.loop.pose
+        return (p.x_m, p.y_m, p.yaw_rad)
+
+    def _obstacles(self, exclude_xy: tuple[float, float]) -> list[tuple[float, float, float]]:
+        """Circles the base must not turn into: the baskets (and areas) other than the target."""
+        b = self.cfg.baskets
+        basket_r = (b.inner_size_m / 2 + b.wall_thickness_m) * math.sqrt(2)
+        out = [(x, y, basket_r) for x, y in self.map.baskets_xy if math.dist((x, y), exclude_xy) > 0.3]
+        area_r = self.world.area_radius_m + 0.05
+        out += [(x, y, area_r) for x, y in self.map.areas_xy if math.dist((x, y), exclude_xy) > 0.3]
+        return out
+
+    def _approach(self, xy_world_m: tuple[float, float], distance_m: float) -> None:
+        """Stand so a point is ``distance_m`` straight ahead, re-localized on arrival."""
+        p = self.loop.pose
+        target = clear_stop_pose(
+            xy_world_m, (p.x_m, p.y_m), distance_m, self._obstacles(xy_world_m), self.cfg.base.turning_radius_m
+        )
+        self.driver.move_to(*target)
+        self.driver.arrive(*target)
+        self.loop.relocalize(self.cfg.base.arrival_check_time_s)
+
+    def _within_reach(self, xy_world_m: tuple[float, float]) -> bool:
+        x, y, yaw = self._est()
+        dx, dy = xy_world_m[0] - x, xy_world_m[1] - y
+        ahead = dx * math.cos(yaw) + dy * math.sin(yaw)
+        side = -dx * math.sin(yaw) + dy * math.cos(yaw)
+        arm = self.cfg.arm
+        return arm.reach_min_m <= ahead <= arm.reach_max_m and abs(side) <= arm.reach_lateral_m
+
+    def _collect(self, index: int) -> None:
+        """Pick the reported brick and drop it into the basket of its estimated class."""
+        rep = self.result.reports[index]
+        area, cls = rep.area, rep.estimated_class
+        plan = plan_standing_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, self.cfg.arm)
+        if not self._within_reach(plan.xy_world_m):
+            self._approach(plan.xy_world_m, self.cfg.arm.pick_distance_m)
+        picked = pick(self.arm, self.grasp, self._est(), plan)
+        if not picked.success:
+            self._fail(index, area, f"pick failed: {picked.reason}")
+            return
+        self.event("picked", f"area {area}: class {cls} picked in {picked.duration_s:.2f} s", area)
+        basket_xy = self.map.baskets_xy[cls]
+        self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
+        stored = store(self.arm, self.grasp, self._est(), basket_xy, self.cfg.baskets)
+        if not stored.success:
+            self._fail(index, area, f"store failed: {stored.reason}")
+            return
+        self.result.reports[index] = replace(
+            rep, arm_time_s=round(picked.duration_s + stored.duration_s, 6), outcome="stored"
+        )
+        self.event("dropped", f"class {cls} dropped into its basket", area)
+
+    def _fail(self, index: int, area: int, reason: str) -> None:
+        self.result.reports[index] = replace(self.result.reports[index], outcome=reason)
+        self.result.failures.append(f"area {area}: {reason}")
+        self.event("failed", f"area {area}: {reason}", area)

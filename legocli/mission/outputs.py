@@ -19,7 +19,8 @@ WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 
 def build_summary(result: EpisodeResult, world: WorldSpec, cfg: Config, map_path: str, command: str) -> dict:
     """The content of ``summary.json``."""
-    scored = score(result, world)
+    map_spec = world.map_spec()
+    scored = score(result, world, map_spec.baskets_xy, cfg.baskets)
     return {
         "legocli_version": __version__,
         "command": command,

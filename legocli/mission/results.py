@@ -25,6 +25,8 @@ class BrickReport:
     estimated_xy_m: tuple[float, float]
     estimated_yaw_rad: float
     seen_at_s: float
+    arm_time_s: float | None = None
+    outcome: str = "reported"
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,16 @@ def true_centre_xy(position_m, orientation_xyzw, brick_class: int) -> tuple[floa
     return float(centre[0]), float(centre[1])
 
 
+def basket_containing(position_m, baskets_xy, inner_size_m: float, wall_height_m: float) -> int | None:
+    """Class index of the basket whose inside holds the point, or None."""
+    half = inner_size_m / 2.0
+    x, y, z = position_m
+    for c, (bx, by) in enumerate(baskets_xy):
+        if abs(x - bx) <= half and abs(y - by) <= half and z <= wall_height_m:
+            return c
+    return None
+
+
 def match_reports(result: EpisodeResult, world: WorldSpec) -> list[tuple[int | None, int | None]]:
     """Pair reports with true bricks of the same area, closest pairs first (one to one).
 
@@ -45,11 +55,17 @@ def match_reports(result: EpisodeResult, world: WorldSpec) -> list[tuple[int | N
             pairs.append((ri, bi))
     pairs += [(ri, None) for ri in range(len(result.reports)) if ri not in used_r]
     pairs += [(None, bi) for bi in range(len(world.bricks)) if bi not in used_b]
-    return pairs
+    # Report order (exploration order) first, then the bricks never reported, in world order.
+    return sorted(pairs, key=lambda p: (p[0] is None, p[0] if p[0] is not None else p[1]))
 
 
-def score(result: EpisodeResult, world: WorldSpec) -> dict:
-    """Per-brick and per-stop scores plus the KPI figures, JSON-ready (no wall-clock fields)."""
+def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=None) -> dict:
+    """Per-brick and per-stop scores plus the KPI figures, JSON-ready (no wall-clock fields).
+
+    With baskets (assignments 2 and 3), each brick also gets ``delivered_basket``: the class of the
+    basket it rests in at the end, from ground truth, or None.
+    """
+    with_baskets = result.assignment >= 2 and basket_cfg is not None
     bricks = []
     for ri, bi in match_reports(result, world):
         row: dict = {"area": None, "true_class": None, "estimated_class": None}
@@ -60,6 +76,13 @@ def score(result: EpisodeResult, world: WorldSpec) -> dict:
             row["true_name"] = brick(b.brick_class).name
             row["true_pose"] = b.pose
             row["true_xy"] = list(true_centre_xy(b.position_m, b.orientation_xyzw, b.brick_class))
+            if with_baskets and bi < len(result.final_bricks):
+                final = result.final_bricks[bi]
+                R = quat_to_matrix(final["orientation_xyzw"])
+                centre = np.asarray(final["position"]) + R @ np.array([0.0, 0.0, brick(b.brick_class).height_m / 2])
+                row["delivered_basket"] = basket_containing(
+                    centre, baskets_xy, basket_cfg.inner_size_m, basket_cfg.wall_height_m
+                )
         if ri is not None:
             rep = result.reports[ri]
             row["area"] = rep.area
@@ -67,6 +90,9 @@ def score(result: EpisodeResult, world: WorldSpec) -> dict:
             row["estimated_name"] = brick(rep.estimated_class).name
             row["class_confidence"] = rep.class_confidence
             row["estimated_xy"] = list(rep.estimated_xy_m)
+            if with_baskets:
+                row["arm_time_s"] = rep.arm_time_s
+                row["outcome"] = rep.outcome
         row["localization_error_m"] = (
             math.dist(row["true_xy"], row["estimated_xy"]) if ri is not None and bi is not None else None
         )
@@ -96,4 +122,10 @@ def score(result: EpisodeResult, world: WorldSpec) -> dict:
         "KPI-1-2_localization_error_max_m": float(np.max(errors)) if errors else None,
         "KPI-1-3_classification_error_rate": wrong / len(truth) if truth else 0.0,
     }
+    if with_baskets:
+        arm_times = [b["arm_time_s"] for b in bricks if b.get("arm_time_s") is not None]
+        kpi["KPI-2-1_arm_time_median_s"] = float(np.median(arm_times)) if arm_times else None
+        kpi["bricks_in_right_basket"] = sum(
+            1 for b in truth if b.get("delivered_basket") is not None and b["delivered_basket"] == b["true_class"]
+        )
     return {"bricks": bricks, "stops": stops, "kpi": kpi}

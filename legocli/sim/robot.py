@@ -81,6 +81,22 @@ class SimRobot:
         s = pb.getJointStates(self.body, self.wheels, physicsClientId=self.client)
         return s[0][0], s[1][0]
 
+    def brake(self) -> None:
+        """Hold the wheels at their current angles (a parking brake).
+
+        A velocity motor at zero lets small impulses (the arm swinging) integrate into drift; the
+        brake restores position, so the base stays where the robot localized it.
+        """
+        f = self.base_cfg.wheel_max_torque_nm
+        pb.setJointMotorControlArray(
+            self.body,
+            self.wheels,
+            pb.POSITION_CONTROL,
+            targetPositions=list(self.wheel_angles()),
+            forces=[f, f],
+            physicsClientId=self.client,
+        )
+
     def set_wheel_speeds(self, left_radps: float, right_radps: float) -> None:
         """Velocity targets for the wheel motors, limited by their torque."""
         f = self.base_cfg.wheel_max_torque_nm
@@ -102,15 +118,25 @@ class SimRobot:
             pb.resetJointState(self.body, j, finger_opening_m / 2.0, physicsClientId=self.client)
         self.command_arm(q_rad, finger_opening_m)
 
-    def command_arm(self, q_rad, finger_opening_m: float) -> None:
-        """Position targets for the six arm joints and the two fingers (opening 0-0.085 m)."""
-        targets = list(q_rad) + [finger_opening_m / 2.0] * 2
+    def command_arm(self, q_rad, finger_opening_m: float, qd_radps=None) -> None:
+        """Position targets (with optional velocity feed-forward) for the arm and the fingers.
+
+        Args:
+            q_rad: six arm joint targets, rad.
+            finger_opening_m: distance between the finger pads, 0-0.085 m.
+            qd_radps: six arm joint target velocities, rad/s (None: zero).
+        """
+        qd = [0.0] * 6 if qd_radps is None else [float(v) for v in qd_radps]
+        targets = [float(v) for v in q_rad] + [finger_opening_m / 2.0] * 2
         pb.setJointMotorControlArray(
             self.body,
             self.arm + self.fingers,
             pb.POSITION_CONTROL,
             targetPositions=targets,
+            targetVelocities=qd + [0.0, 0.0],
             forces=self._arm_forces,
+            positionGains=[0.5] * 6 + [0.5, 0.5],
+            velocityGains=[1.0] * 8,
             physicsClientId=self.client,
         )
 
@@ -118,6 +144,11 @@ class SimRobot:
         """Measured arm joint angles, rad."""
         s = pb.getJointStates(self.body, self.arm, physicsClientId=self.client)
         return np.array([x[0] for x in s])
+
+    def finger_opening_m(self) -> float:
+        """Measured distance between the finger pads, m (the gripper's width sensor)."""
+        s = pb.getJointStates(self.body, self.fingers, physicsClientId=self.client)
+        return float(s[0][0] + s[1][0])
 
     # --- frames -----------------------------------------------------------------------------
     def T_world_link(self, link_name: str) -> np.ndarray:

@@ -89,6 +89,13 @@ class Scene:
         self._brick_T_com_link.append(com_to_link(c, body))
         return body
 
+    def add_baskets(self, baskets_xy) -> list[int]:
+        """Static open boxes at the basket positions (index = brick class)."""
+        from legocli.sim.baskets import add_basket
+
+        self.baskets = [add_basket(self.client, x, y, self.cfg.baskets) for x, y in baskets_xy]
+        return self.baskets
+
     def add_robot(self, x_m: float, y_m: float, yaw_rad: float) -> SimRobot:
         """Load the robot URDF with ``base_link`` at the given planar pose."""
         self.robot = SimRobot(self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base)

@@ -1,0 +1,112 @@
+"""Collecting a brick and storing it (report ch. 3, "procedure for collecting a brick").
+
+Pick: open the gripper to the brick's width plus a margin; move above the brick with the gripper
+aligned to its long side; descend straight down; close; once both fingers touch it, the brick is
+attached ("dynamic linking", §3.2); lift vertically first (so neighbours are not hit), then fold
+to the carry pose. Store: above the basket, open, detach, back to carry: the brick falls into the
+basket under physics. Grip width and heights come from the ESTIMATED class and pose only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from legocli.catalog import brick
+from legocli.config import ArmConfig, BasketConfig
+from legocli.geometry.transforms import apply, invert, se3_from_se2
+from legocli.mission.arm import GRIPPER_MAX_OPENING_M, ArmDriver
+from legocli.sim.grasp import Grasp
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where and how to grasp a brick, from its estimate.
+
+    Attributes:
+        xy_world_m: centre of the brick's footprint, world frame.
+        yaw_world_rad: direction of the brick's long side, world frame.
+        width_m: the dimension the fingers close across.
+        grasp_height_m: height of the TCP (finger pad centre) above the ground when closing.
+        top_height_m: height of the brick's top above the ground.
+    """
+
+    xy_world_m: tuple[float, float]
+    yaw_world_rad: float
+    width_m: float
+    grasp_height_m: float
+    top_height_m: float
+
+
+def plan_standing_grasp(
+    xy_world_m: tuple[float, float], yaw_world_rad: float, brick_class: int, cfg: ArmConfig
+) -> GraspPlan:
+    """Grasp of a standing brick: close across its short side, pads around the body's middle."""
+    b = brick(brick_class)
+    return GraspPlan(
+        xy_world_m, yaw_world_rad, b.size_x_m, max(cfg.min_grasp_height_m, b.body_height_m / 2.0), b.height_m
+    )
+
+
+@dataclass(frozen=True)
+class ArmOutcome:
+    """What a pick or a store did."""
+
+    success: bool
+    duration_s: float
+    reason: str = ""
+
+
+def _to_base(T_world_base: np.ndarray, xy_world_m, z_m: float) -> np.ndarray:
+    return apply(invert(T_world_base), np.array([xy_world_m[0], xy_world_m[1], z_m]))
+
+
+def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], plan: GraspPlan) -> ArmOutcome:
+    """Run the four steps of the report to collect a brick; True when it is held."""
+    cfg = arm.cfg
+    t0 = arm.loop.mission_time_s
+    T_world_base = se3_from_se2(*est_pose)
+    yaw_base = plan.yaw_world_rad - est_pose[2]
+    low = _to_base(T_world_base, plan.xy_world_m, plan.grasp_height_m)
+    high = _to_base(T_world_base, plan.xy_world_m, plan.top_height_m + cfg.approach_height_m)
+    arm.set_gripper(min(GRIPPER_MAX_OPENING_M, plan.width_m + 2 * cfg.grip_margin_m))
+    if not arm.move_tcp(high, yaw_base).success:
+        arm.carry()
+        return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the brick")
+    if not arm.move_tcp(low, yaw_base).success:
+        arm.carry()
+        return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution at the grasp height")
+    arm.set_gripper(plan.width_m - cfg.grip_squeeze_m)
+    held = grasp.attach()
+    # The fingers may still be travelling: keep squeezing a little longer before giving up.
+    for _ in range(cfg.grip_settle_steps):
+        if held:
+            break
+        arm.hold(1)
+        held = grasp.attach()
+    lift = _to_base(T_world_base, plan.xy_world_m, plan.top_height_m + cfg.lift_height_m)
+    arm.move_tcp(lift, yaw_base)
+    arm.carry()
+    if not held:
+        arm.set_gripper(GRIPPER_MAX_OPENING_M)
+        return ArmOutcome(False, arm.loop.mission_time_s - t0, "fingers closed on nothing")
+    return ArmOutcome(True, arm.loop.mission_time_s - t0)
+
+
+def store(
+    arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], basket_xy_m, baskets: BasketConfig
+) -> ArmOutcome:
+    """Bring the held brick over the basket, open, detach, and fold back to carry."""
+    t0 = arm.loop.mission_time_s
+    T_world_base = se3_from_se2(*est_pose)
+    above = _to_base(T_world_base, basket_xy_m, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
+    yaw_base = 0.0
+    ok = arm.move_tcp(above, yaw_base).success
+    if not ok:
+        arm.carry()
+        return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the basket")
+    grasp.release()
+    arm.set_gripper(GRIPPER_MAX_OPENING_M)
+    arm.carry()
+    return ArmOutcome(True, arm.loop.mission_time_s - t0)

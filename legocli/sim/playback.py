@@ -1,0 +1,201 @@
+"""Kinematic state in and out of PyBullet: capturing it for the trace, re-posing it for replay videos.
+
+:class:`StateCapture` reads the true poses of the robot's links, its joint positions and the bricks'
+poses with batched PyBullet calls, as positions and xyzw quaternions (no matrix conversions), fast
+enough to run at the trace's 30 Hz. :class:`KinematicPlayer` rebuilds a run's scene without
+physics (never stepped) and renders it from recorded states with a camera that follows the robot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+
+from legocli.config import Config
+from legocli.geometry.transforms import matrix_to_quat
+from legocli.sim.bodies import com_to_link
+from legocli.sim.scene import Scene
+from legocli.trace.state import KinematicState, quat_multiply, quat_rotate
+
+_AREA_RGBA = (0.15, 0.3, 0.8, 1.0)
+_BASKET_RGBA = (0.15, 0.6, 0.25, 1.0)
+_BASKET_SIZE_M = (0.3, 0.3, 0.15)
+
+
+def _offsets(client: int, bodies: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """(B, 3) translations and (B, 4) rotations of each body's fixed ``T_com_link``."""
+    mats = [com_to_link(client, b) for b in bodies]
+    return (
+        np.array([T[:3, 3] for T in mats], dtype=float).reshape(-1, 3),
+        np.array([matrix_to_quat(T[:3, :3]) for T in mats], dtype=float).reshape(-1, 4),
+    )
+
+
+def _frames_from_com(positions, quats, off_t: np.ndarray, off_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World poses of URDF base frames from PyBullet's centre-of-mass poses: T_world_com @ T_com_link."""
+    p = np.asarray(positions, dtype=float).reshape(-1, 3)
+    q = np.asarray(quats, dtype=float).reshape(-1, 4)
+    return p + quat_rotate(q, off_t), quat_multiply(q, off_q)
+
+
+def _compose(p, q, t_off, q_off) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """One pose times a fixed offset, in plain floats (numpy costs more than it saves for one pose)."""
+    x, y, z, w = q
+    ox, oy, oz = t_off
+    # Rotate the offset by q: v + w t + u x t with t = 2 u x v.
+    tx, ty, tz = 2 * (y * oz - z * oy), 2 * (z * ox - x * oz), 2 * (x * oy - y * ox)
+    pos = (
+        p[0] + ox + w * tx + (y * tz - z * ty),
+        p[1] + oy + w * ty + (z * tx - x * tz),
+        p[2] + oz + w * tz + (x * ty - y * tx),
+    )
+    bx, by, bz, bw = q_off
+    quat = (
+        w * bx + x * bw + y * bz - z * by,
+        w * by - x * bz + y * bw + z * bx,
+        w * bz + x * by - y * bx + z * bw,
+        w * bw - x * bx - y * by - z * bz,
+    )
+    return pos, quat
+
+
+class StateCapture:
+    """Reads :class:`KinematicState` samples of one scene (robot added); build once, call every sample.
+
+    Args:
+        scene: the episode's scene.
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        robot = scene.robot
+        if robot is None:
+            raise ValueError("the scene has no robot")
+        c = scene.client
+        self._client = c
+        self._body = robot.body
+        links = sorted((i, n) for n, i in robot.link_index.items() if i >= 0)
+        self._link_indices = [i for i, _ in links]
+        self.link_names = tuple(n for _, n in links)
+        movable = []
+        for j in range(pb.getNumJoints(robot.body, physicsClientId=c)):
+            info = pb.getJointInfo(robot.body, j, physicsClientId=c)
+            if info[2] != pb.JOINT_FIXED:
+                movable.append((j, info[1].decode()))
+        self._joint_indices = [j for j, _ in movable]
+        self.joint_names = tuple(n for _, n in movable)
+        base_t, base_q = _offsets(c, [robot.body])
+        self._base_off = (tuple(base_t[0].tolist()), tuple(base_q[0].tolist()))
+        self._bricks = list(scene.brick_bodies)
+        self._brick_off = _offsets(c, self._bricks)
+        self._brick_raw: list | None = None
+        self._brick_poses: tuple[np.ndarray, np.ndarray] | tuple[None, None] = (None, None)
+
+    def __call__(self, scene: Scene) -> KinematicState:
+        """The scene's current true state (the brick arrays are the same objects while no brick moves)."""
+        c, body = self._client, self._body
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        base_p, base_q = _compose(pos, orn, *self._base_off)
+        states = pb.getLinkStates(body, self._link_indices, computeForwardKinematics=True, physicsClientId=c)
+        joints = pb.getJointStates(body, self._joint_indices, physicsClientId=c)
+        if self._bricks:
+            raw = [pb.getBasePositionAndOrientation(b, physicsClientId=c) for b in self._bricks]
+            # PyBullet hands back identical numbers for bricks at rest, so the conversion can be skipped.
+            if raw != self._brick_raw:
+                self._brick_raw = raw
+                self._brick_poses = _frames_from_com([p for p, _ in raw], [q for _, q in raw], *self._brick_off)
+        return KinematicState(
+            base_p,
+            base_q,
+            self.link_names,
+            [s[4] for s in states],
+            [s[5] for s in states],
+            self.joint_names,
+            [s[0] for s in joints],
+            *self._brick_poses,
+        )
+
+
+class KinematicPlayer:
+    """A run's scene re-posed from recorded states and rendered from a camera following the robot.
+
+    Args:
+        cfg: the run's configuration (scene settings).
+        world: the run's world (bricks with their colours).
+        map_spec: the map; its areas and baskets are drawn as flat visual shapes.
+        width_px, height_px: image size.
+        distance_m, pitch_deg, yaw_deg: the camera's distance from the robot and its fixed direction
+            (PyBullet's yaw/pitch convention, degrees).
+    """
+
+    def __init__(
+        self,
+        cfg: Config,
+        world,
+        map_spec,
+        width_px: int = 480,
+        height_px: int = 360,
+        distance_m: float = 4.5,
+        pitch_deg: float = -45.0,
+        yaw_deg: float = 0.0,
+    ) -> None:
+        self.scene = Scene(cfg, world.bricks)
+        sx, sy = map_spec.start_xy
+        self.robot = self.scene.add_robot(sx, sy, cfg.base.start_yaw_rad)
+        c = self.scene.client
+        self._base_off = _offsets(c, [self.robot.body])
+        self._brick_off = _offsets(c, self.scene.brick_bodies)
+        self._size = (int(width_px), int(height_px))
+        self._camera = (float(distance_m), float(pitch_deg), float(yaw_deg))
+        self._proj = pb.computeProjectionMatrixFOV(60.0, width_px / height_px, 0.05, 50.0, physicsClientId=c)
+        r = world.area_radius_m
+        disc = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=0.002, rgbaColor=_AREA_RGBA, physicsClientId=c)
+        half = [s / 2 for s in _BASKET_SIZE_M]
+        box = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=_BASKET_RGBA, physicsClientId=c)
+        for x, y in map_spec.areas_xy:
+            pb.createMultiBody(0, -1, disc, [x, y, 0.001], physicsClientId=c)
+        for x, y in map_spec.baskets_xy:
+            pb.createMultiBody(0, -1, box, [x, y, half[2]], physicsClientId=c)
+
+    def _to_com(self, positions, quats, off_t, off_q) -> tuple[np.ndarray, np.ndarray]:
+        # Inverse of T_com_link: T_world_com = T_world_link @ inv(T_com_link).
+        inv_q = off_q * np.array([-1.0, -1.0, -1.0, 1.0])
+        inv_t = -quat_rotate(inv_q, off_t)
+        return _frames_from_com(positions, quats, inv_t, inv_q)
+
+    def show(self, state: KinematicState) -> np.ndarray:
+        """Pose the robot and bricks as in ``state`` and render; returns an (H, W, 3) uint8 RGB image."""
+        c, robot = self.scene.client, self.robot
+        p, q = self._to_com(state.base_position_m, state.base_quat_xyzw, *self._base_off)
+        pb.resetBasePositionAndOrientation(robot.body, p[0].tolist(), q[0].tolist(), physicsClientId=c)
+        for name, value in zip(state.joint_names, state.joint_positions, strict=True):
+            index = robot.joint_index.get(name)
+            if index is not None:
+                pb.resetJointState(robot.body, index, float(value), physicsClientId=c)
+        if state.brick_positions_m is not None and len(self.scene.brick_bodies):
+            bp, bq = self._to_com(state.brick_positions_m, state.brick_quats_xyzw, *self._brick_off)
+            for body, pos, orn in zip(self.scene.brick_bodies, bp.tolist(), bq.tolist(), strict=True):
+                pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
+        distance, pitch, yaw = self._camera
+        target = [float(state.base_position_m[0]), float(state.base_position_m[1]), 0.6]
+        view = pb.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2, physicsClientId=c)
+        w, h = self._size
+        _, _, rgba, _, _ = pb.getCameraImage(
+            w,
+            h,
+            viewMatrix=view,
+            projectionMatrix=self._proj,
+            renderer=pb.ER_TINY_RENDERER,
+            flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=c,
+        )
+        return np.ascontiguousarray(np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3])
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client."""
+        self.scene.close()
+
+    def __enter__(self) -> KinematicPlayer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
