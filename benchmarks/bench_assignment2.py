@@ -42,9 +42,8 @@ def main() -> None:
     print(f"episodes {args.seeds}, wall {time.perf_counter() - t0:.1f} s")
     print(f"bricks in the basket of their true class: {right}/{total}")
     print(f"KPI-2-1 arm time per brick: median {statistics.median(arm_times):.2f} s, max {max(arm_times):.2f} s")
-    print(
-        f"mission time median {statistics.median(mission_times):.1f} s; real-time factor median {statistics.median(rtfs):.0f}"
-    )
+    print(f"mission time median {statistics.median(mission_times):.1f} s")
+    print(f"real-time factor median {statistics.median(rtfs):.0f}")
     for f in failures:
         print("failure:", f)
 

@@ -141,6 +141,7 @@ class ArmConfig:
     min_grasp_height_m: float = 0.018
     gripper_time_s: float = 0.35
     grip_settle_steps: int = 15
+    max_pick_attempts: int = 2
     release_height_above_basket_m: float = 0.12
     reach_min_m: float = 0.62
     reach_max_m: float = 0.95

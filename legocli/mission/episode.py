@@ -193,8 +193,16 @@ class Episode:
         if not self._within_reach(plan.xy_world_m):
             self._approach(plan.xy_world_m, self.cfg.arm.pick_distance_m)
         picked = pick(self.arm, self.grasp, self._est(), plan)
+        attempts, arm_time = 1, picked.duration_s
+        while not picked.success and attempts < self.cfg.arm.max_pick_attempts:
+            # Bounded retry: re-localize (the base may have crept) and grasp again.
+            self.event("retry", f"area {area}: {picked.reason}; re-localizing and trying again", area)
+            self.loop.relocalize(self.cfg.base.arrival_check_time_s)
+            picked = pick(self.arm, self.grasp, self._est(), plan)
+            attempts += 1
+            arm_time += picked.duration_s
         if not picked.success:
-            self._fail(index, area, f"pick failed: {picked.reason}")
+            self._fail(index, area, f"pick failed after {attempts} attempt(s): {picked.reason}")
             return
         self.event("picked", f"area {area}: class {cls} picked in {picked.duration_s:.2f} s", area)
         basket_xy = self.map.baskets_xy[cls]
@@ -203,9 +211,7 @@ class Episode:
         if not stored.success:
             self._fail(index, area, f"store failed: {stored.reason}")
             return
-        self.result.reports[index] = replace(
-            rep, arm_time_s=round(picked.duration_s + stored.duration_s, 6), outcome="stored"
-        )
+        self.result.reports[index] = replace(rep, arm_time_s=round(arm_time + stored.duration_s, 6), outcome="stored")
         self.event("dropped", f"class {cls} dropped into its basket", area)
 
     def _fail(self, index: int, area: int, reason: str) -> None:

@@ -9,6 +9,7 @@ basket under physics. Grip width and heights come from the ESTIMATED class and p
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,8 +102,8 @@ def store(
     t0 = arm.loop.mission_time_s
     T_world_base = se3_from_se2(*est_pose)
     above = _to_base(T_world_base, basket_xy_m, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
-    yaw_base = 0.0
-    ok = arm.move_tcp(above, yaw_base).success
+    # Any gripper yaw will do over a basket: try a few, nearest the current wrist first.
+    ok = any(arm.move_tcp(above, yaw).success for yaw in (0.0, math.pi / 4, -math.pi / 4, math.pi / 2))
     if not ok:
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the basket")

@@ -88,6 +88,10 @@ class SimRobot:
         brake restores position, so the base stays where the robot localized it.
         """
         f = self.base_cfg.wheel_max_torque_nm
+        # Anchored friction while parked: without it the soft wheel contacts creep under the arm's
+        # reaction forces (measured while the arm reaches out: 10 mm and 19 mrad; with it 1.5 mm and
+        # 3 mrad). It must be off while rolling, where it fights the wheels.
+        self._anchor(True)
         pb.setJointMotorControlArray(
             self.body,
             self.wheels,
@@ -97,8 +101,16 @@ class SimRobot:
             physicsClientId=self.client,
         )
 
+    def _anchor(self, on: bool) -> None:
+        if getattr(self, "_anchored", None) is on:
+            return
+        for j in self.wheels:
+            pb.changeDynamics(self.body, j, frictionAnchor=int(on), physicsClientId=self.client)
+        self._anchored = on
+
     def set_wheel_speeds(self, left_radps: float, right_radps: float) -> None:
         """Velocity targets for the wheel motors, limited by their torque."""
+        self._anchor(False)
         f = self.base_cfg.wheel_max_torque_nm
         pb.setJointMotorControlArray(
             self.body,
