@@ -74,6 +74,10 @@ class WatchedEpisode(Episode):
                         self.violations.append(f"{t}: carried brick {held} touches body {other}")
             if pb.getClosestPoints(held, self.probe, 0.0, physicsClientId=c):
                 self.violations.append(f"{t}: carried brick touches the base")
+            gripper = {robot.link_index["wrist_3_link"], *robot.fingers}
+            for cp in pb.getContactPoints(held, robot.body, physicsClientId=c):
+                if cp[4] not in gripper:
+                    self.violations.append(f"{t}: carried brick touches robot link {cp[4]}")
 
 
 def _quat(T):

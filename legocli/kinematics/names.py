@@ -39,9 +39,12 @@ UR5_DH_ALPHA_RAD = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
 """Standard Denavit-Hartenberg parameters of the UR5 that the URDF reproduces exactly."""
 
 # The carry pose: arm facing forward (pan -pi/2 because the UR5 is mounted with yaw -pi/2), upper arm
-# leaning back, forearm folded forward, gripper pointing straight down (q2 + q3 + q4 = pi/2) with the
-# wrist on the far side of the tool axis (q5 = +pi/2). Picks ahead of the robot stay on that IK branch,
-# the one that keeps the wrist away from the base's front face. Every link stays above 0.5 m and behind
-# x = 0.33 m: out of the upper camera's view of the ground 0.9 m ahead and behind the lower camera.
-CARRY_Q_RAD = np.array([-math.pi / 2, -2.6, 2.4, math.pi / 2 + 0.2, math.pi / 2, 0.0])
+# leaning back, forearm folded forward, gripper pointing straight down with the wrist on the far side of
+# the tool axis (q5 = +pi/2); picks ahead of the robot stay on that IK branch, the one that keeps the
+# wrist away from the base's front face. The TCP sits at (0.32, 0.11, 0.79) m in the base frame: a
+# carried brick (up to 127 x 63 x 57 mm) keeps >= 5 cm from every arm link and the base (searched
+# over the shoulder and elbow angles; the earlier, lower pose let a carried brick rub the upper arm,
+# and that internal contact pushed the whole robot off course). Every link stays out of both
+# cameras' views (checked by rendering).
+CARRY_Q_RAD = np.array([-math.pi / 2, -2.2, 1.8, math.pi / 2 + 0.4, math.pi / 2, 0.0])  # q2 + q3 + q4 = pi/2: pointing down
 CARRY_Q_RAD.setflags(write=False)
