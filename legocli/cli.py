@@ -158,3 +158,7 @@ def main() -> None:
 from legocli.sweep.command import sweep_command  # noqa: E402 - imports only click; the sweep loads lazily
 
 cli.add_command(sweep_command, "sweep")
+
+from legocli.trace.command import replay_command  # noqa: E402 - imports only click; the trace loads lazily
+
+cli.add_command(replay_command, "replay")

@@ -1,0 +1,259 @@
+"""The ``legocli sweep`` command: many seeds of one assignment, one table.
+
+Only click is imported at module level; the sweep machinery, rich and the simulator are imported
+when the command runs, so ``legocli --help`` stays fast.
+
+Exit codes: 0 when every seed ran (incomplete missions are results, not errors), 1 when a seed
+failed or timed out, 2 for bad input, 130 when interrupted with Ctrl-C (what finished is kept).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import sys
+from pathlib import Path
+
+import click
+
+EXIT_DONE = 0
+EXIT_SEED_FAILED = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+DEFAULT_TIMEOUT_S = 600.0
+DEFAULT_EPISODE = "legocli.sweep.episode:run_seed"
+
+
+def default_out_dir(assignment: int, start_seed: int, seeds: int) -> Path:
+    """``outputs/sweep-a<N>-s<S>-k<K>/`` in the checkout."""
+    from legocli.config import REPO_ROOT
+
+    return REPO_ROOT / "outputs" / f"sweep-a{assignment}-s{start_seed}-k{seeds}"
+
+
+def _config(assignment: int, strategy: str | None):
+    from legocli.errors import LegoError
+    from legocli.mission.runner import make_config
+
+    cfg = make_config(assignment)
+    if strategy is None:
+        return cfg
+    if "strategy" not in {f.name for f in dataclasses.fields(cfg.mission)}:
+        raise LegoError("--strategy: this version of legocli has no mission strategies to choose from")
+    return cfg.replace(mission=dataclasses.replace(cfg.mission, strategy=strategy))
+
+
+def _episode_fn(spec: str):
+    from legocli.errors import LegoError
+
+    module, _, name = spec.partition(":")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError) as err:
+        raise LegoError(f"--episode {spec}: {err}") from err
+
+
+def _canonical_command(spec, executor: str, address: str | None) -> str:
+    """The ``legocli sweep`` command that redoes this sweep, spelled out whatever the user typed."""
+    import shlex
+
+    parts = ["legocli", "sweep", "--assignment", str(spec.assignment), "--seeds", str(len(spec.seeds))]
+    parts += ["--start-seed", str(spec.seeds[0])]
+    if spec.map_path is not None:
+        parts += ["--map", spec.map_path]
+    if spec.strategy is not None:
+        parts += ["--strategy", spec.strategy]
+    parts += ["--executor", executor] + (["--address", address] if address else [])
+    parts += ["--episode-timeout", f"{spec.timeout_s:g}", "--out", str(spec.out_dir)]
+    return shlex.join(parts)
+
+
+class _Progress:
+    """The live progress bar on stderr: done, failed, running, elapsed and ETA."""
+
+    def __init__(self, quiet: bool, label: str) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.progress = Progress(
+            TextColumn(f"[bold]{label}[/]"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn(
+                "[red]{task.fields[failed]} failed[/] · {task.fields[running]} running{task.fields[note]}"
+            ),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True, quiet=quiet),
+        )
+        self.task = self.progress.add_task(label, total=None, failed=0, running=0, note="")
+
+    def __enter__(self) -> _Progress:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.progress.stop()
+
+    def __call__(self, counts) -> None:
+        note = f" · {counts.resumed} resumed" if counts.resumed else ""
+        self.progress.update(
+            self.task,
+            total=counts.total,
+            completed=counts.done,
+            failed=counts.failed,
+            running=counts.running,
+            note=note,
+        )
+
+
+@click.command("sweep")
+@click.option(
+    "--assignment", "-a", type=click.IntRange(1, 3), default=1, show_default=True, help="Assignment to run."
+)
+@click.option(
+    "--seeds", "-k", "count", type=click.IntRange(1), default=10, show_default=True, help="Number of seeds."
+)
+@click.option(
+    "--start-seed", "-s", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="First seed."
+)
+@click.option(
+    "--map",
+    "map_path",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="map.txt for every episode. Default: maps/assignment<N>.txt.",
+)
+@click.option(
+    "--strategy", default=None, help="Mission strategy of every episode (assignments that have several)."
+)
+@click.option(
+    "--jobs", "-j", type=click.IntRange(1), default=None, help="Episodes at once. Default: all cores."
+)
+@click.option(
+    "--executor",
+    type=click.Choice(["local", "dask", "ray"]),
+    default="local",
+    show_default=True,
+    help="Local process pool, or a dask / ray cluster (extras legocli[dask], legocli[ray]).",
+)
+@click.option(
+    "--address",
+    default=None,
+    help="Join this running dask scheduler or ray cluster instead of starting a local one.",
+)
+@click.option(
+    "--episode-timeout",
+    "timeout_s",
+    type=click.FloatRange(min=0, min_open=True),
+    default=DEFAULT_TIMEOUT_S,
+    show_default=True,
+    help="Wall-time limit of one episode, seconds; then its worker is killed and the seed is failed.",
+)
+@click.option(
+    "--resume", is_flag=True, help="Skip seeds whose summary.json in the folder matches this sweep."
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    help="Sweep folder (seed-<n>/ per episode). Default: outputs/sweep-a<N>-s<S>-k<K>/.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the aggregates as JSON instead of the tables.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no tables (files are still written).")
+@click.option(
+    "--episode", "episode", default=DEFAULT_EPISODE, hidden=True, help="module:function run per seed."
+)
+def sweep_command(**options) -> None:
+    """Run many seeds of an assignment in parallel and aggregate the course's KPIs.
+
+    Seeds S ... S+K-1 each run in a worker process of their own (one PyBullet client each) and
+    write the same files as `legocli run` into seed-<n>/. At the end sweep.json, sweep.csv and
+    sweep.md hold one row per seed, then the aggregates: success rate with its 95 % Wilson
+    interval, each KPI as mean / median / p95, localization error, per-class accuracy and the
+    confusion matrix, route length against the oracle, real-time factor. A seed that raises or
+    exceeds --episode-timeout is recorded with its error and the `legocli run` command that
+    reproduces it. Ctrl-C stops the sweep and keeps what finished; --resume goes on from there.
+    """
+    from legocli.errors import LegoError
+
+    try:
+        code = _sweep(**options)
+    except LegoError as err:
+        click.echo(f"legocli: error: {err}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        click.echo("legocli: interrupted", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    sys.exit(code)
+
+
+def _sweep(
+    *,
+    assignment: int,
+    count: int,
+    start_seed: int,
+    map_path: Path | None,
+    strategy: str | None,
+    jobs: int | None,
+    executor: str,
+    address: str | None,
+    timeout_s: float,
+    resume: bool,
+    out_dir: Path | None,
+    as_json: bool,
+    quiet: bool,
+    episode: str,
+) -> int:
+    from rich.console import Console
+
+    from legocli.formats.atomic import dumps_json
+    from legocli.formats.mapfile import load_map
+    from legocli.formats.sweep_tables import aggregate_table, classes_table, seeds_table, write_sweep_files
+    from legocli.mission.runner import default_map
+    from legocli.sweep.core import SweepSpec, run_sweep, seeds_range, sweep_document
+    from legocli.sweep.executors import make_executor
+
+    cfg = _config(assignment, strategy)
+    map_abs = str(map_path.resolve()) if map_path is not None else None
+    load_map(map_abs or default_map(assignment))  # a bad map fails here, once, not in every worker
+    fn = _episode_fn(episode)
+    pool = make_executor(executor, jobs, address)
+    spec = SweepSpec(
+        assignment=assignment,
+        seeds=tuple(seeds_range(start_seed, count)),
+        config=cfg.to_dict(),
+        out_dir=out_dir or default_out_dir(assignment, start_seed, count),
+        map_label=map_abs or str(default_map(assignment)),
+        map_path=map_abs,
+        strategy=strategy,
+        timeout_s=timeout_s,
+        resume=resume,
+    )
+    with _Progress(quiet or as_json, f"sweep a{assignment}") as progress:
+        result = run_sweep(spec, pool, fn, progress)
+    doc = sweep_document(spec, result, pool.describe(), _canonical_command(spec, executor, address))
+    write_sweep_files(spec.out_dir, doc)
+    # Piped or redirected, rich would wrap at 80 columns; the confusion matrix needs more.
+    out = Console(quiet=quiet, width=None if sys.stdout.isatty() else 160)
+    if as_json:
+        click.echo(dumps_json(doc["aggregate"]), nl=False)
+    else:
+        out.print(seeds_table(doc))
+        out.print(aggregate_table(doc))
+        out.print(classes_table(doc))
+        out.print(f"outputs in [bold]{spec.out_dir}[/] (sweep.json, sweep.csv, sweep.md)")
+    if result.interrupted:
+        click.echo(f"legocli: interrupted; {len(result.not_run)} seeds not run (use --resume)", err=True)
+        return EXIT_INTERRUPTED
+    failed = sum(r["status"] in ("failed", "timeout") for r in result.rows)
+    return EXIT_SEED_FAILED if failed else EXIT_DONE

@@ -1,0 +1,38 @@
+"""The dask executor on a local cluster the test starts (2 workers): same aggregates as the local pool."""
+
+import functools
+import os
+
+import pytest
+
+pytest.importorskip("distributed", reason="the dask extra is not installed: pip install 'legocli[dask]'")
+
+from sweep_helpers import fake_spec  # noqa: E402
+
+from legocli.sweep.aggregate import deterministic_part  # noqa: E402
+from legocli.sweep.core import run_sweep, sweep_document  # noqa: E402
+from legocli.sweep.executors import LocalExecutor, make_executor  # noqa: E402
+from legocli.sweep.fakes import fake_episode  # noqa: E402
+
+
+def _aggregate(spec, executor, fn=fake_episode):
+    result = run_sweep(spec, executor, fn)
+    return result, sweep_document(spec, result, executor.describe(), "test")["aggregate"]
+
+
+def test_dask_gives_the_local_aggregates(tmp_path):
+    _, local = _aggregate(fake_spec(tmp_path / "local"), LocalExecutor(2))
+    result, dask = _aggregate(fake_spec(tmp_path / "dask"), make_executor("dask", 2))
+    assert deterministic_part(dask) == deterministic_part(local)
+    assert os.getpid() not in {r["worker"]["pid"] for r in result.rows}
+    assert (tmp_path / "dask" / "seed-2" / "summary.json").exists()
+
+
+def test_dask_reports_crash_and_hang_and_keeps_the_rest(tmp_path):
+    spec = fake_spec(tmp_path, seeds=range(4), timeout_s=2.0)
+    fn = functools.partial(fake_episode, hang_seeds=(1,), die_seeds=(2,))
+    result, agg = _aggregate(spec, make_executor("dask", 2), fn)
+    status = {r["seed"]: r["status"] for r in result.rows}
+    assert status[1] == "timeout" and status[2] == "failed"
+    assert {status[0], status[3]} <= {"ok", "incomplete"}
+    assert agg["episodes"]["ran"] == 4

@@ -1,0 +1,43 @@
+"""The ray executor on a local instance the test starts (2 CPUs): same aggregates as the local pool."""
+
+import functools
+import importlib.util
+import os
+
+import pytest
+from sweep_helpers import fake_spec
+
+from legocli.sweep.aggregate import deterministic_part
+from legocli.sweep.core import run_sweep, sweep_document
+from legocli.sweep.executors import LocalExecutor, make_executor
+from legocli.sweep.fakes import fake_episode
+
+# find_spec, not importorskip: ray must first be imported by the executor, which sets its
+# loopback-only switch beforehand.
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec("ray") is None,
+    reason="the ray extra is not installed: pip install 'legocli[ray]'",
+)
+
+
+def _aggregate(spec, executor, fn=fake_episode):
+    result = run_sweep(spec, executor, fn)
+    return result, sweep_document(spec, result, executor.describe(), "test")["aggregate"]
+
+
+def test_ray_gives_the_local_aggregates(tmp_path):
+    _, local = _aggregate(fake_spec(tmp_path / "local"), LocalExecutor(2))
+    result, ray_agg = _aggregate(fake_spec(tmp_path / "ray"), make_executor("ray", 2))
+    assert deterministic_part(ray_agg) == deterministic_part(local)
+    assert os.getpid() not in {r["worker"]["pid"] for r in result.rows}
+    assert (tmp_path / "ray" / "seed-2" / "summary.json").exists()
+
+
+def test_ray_reports_crash_and_hang_and_keeps_the_rest(tmp_path):
+    spec = fake_spec(tmp_path, seeds=range(4), timeout_s=2.0)
+    fn = functools.partial(fake_episode, hang_seeds=(1,), die_seeds=(2,))
+    result, agg = _aggregate(spec, make_executor("ray", 2), fn)
+    status = {r["seed"]: r["status"] for r in result.rows}
+    assert status[1] == "timeout" and status[2] == "failed"
+    assert {status[0], status[3]} <= {"ok", "incomplete"}
+    assert agg["episodes"]["ran"] == 4
