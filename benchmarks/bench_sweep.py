@@ -44,9 +44,7 @@ def bench(assignment: int, seeds: int, jobs: int, executor: str) -> dict:
         "failed": sum(r["status"] in ("failed", "timeout") for r in result.rows),
         "wall_s": result.wall_s,
         "episodes_per_min": 60.0 * len(result.rows) / result.wall_s,
-        "episode_wall_median_s": statistics.median(r["worker"]["wall_s"] for r in ran)
-        if ran
-        else float("nan"),
+        "episode_wall_median_s": statistics.median(r["worker"]["wall_s"] for r in ran) if ran else float("nan"),
         "peak_rss_mib": sorted(peaks.values()),
     }
 

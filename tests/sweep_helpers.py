@@ -6,9 +6,7 @@ from legocli.config import Config
 from legocli.sweep.core import SweepSpec
 
 
-def fake_spec(
-    out_dir: Path, seeds=(0, 1, 2), timeout_s: float | None = 20.0, resume: bool = False, config=None
-):
+def fake_spec(out_dir: Path, seeds=(0, 1, 2), timeout_s: float | None = 20.0, resume: bool = False, config=None):
     """A sweep of assignment 1 over ``seeds`` for the fake episode, writing into ``out_dir``."""
     return SweepSpec(
         assignment=1,

@@ -63,9 +63,7 @@ def test_resume_runs_nothing_again(tmp_path):
 
 
 def test_a_failed_seed_gives_exit_code_1(tmp_path):
-    result = _sweep(
-        "--seeds", "2", "--out", str(tmp_path), "--episode", "legocli.sweep.fakes:failing_episode"
-    )
+    result = _sweep("--seeds", "2", "--out", str(tmp_path), "--episode", "legocli.sweep.fakes:failing_episode")
     assert result.exit_code == 1
     doc = json.loads((tmp_path / "sweep.json").read_text())
     assert all(r["status"] == "failed" for r in doc["rows"])

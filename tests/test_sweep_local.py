@@ -71,9 +71,7 @@ def test_resume_reruns_failed_and_mismatched_seeds(tmp_path):
     assert resumed == {0: True, 1: False, 2: True}
     assert not (tmp_path / "seed-1" / "error.txt").exists()
     other = Config().replace(mission=MissionConfig(assignment=1, max_mission_time_s=10.0))
-    changed = run_sweep(
-        fake_spec(tmp_path, seeds=(0,), resume=True, config=other), LocalExecutor(1), fake_episode
-    )
+    changed = run_sweep(fake_spec(tmp_path, seeds=(0,), resume=True, config=other), LocalExecutor(1), fake_episode)
     assert not changed.rows[0].get("resumed")
 
 

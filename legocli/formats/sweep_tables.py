@@ -95,9 +95,7 @@ def aggregate_rows(doc: dict) -> list[list[str]]:
         rows.append(_proportion("route optimal", route["optimal"]))
     timing = agg["timing"]
     rows.append(_stats("real-time factor", timing["real_time_factor"], "x"))
-    rows.append(
-        ["real-time factor, pooled", "", _value("x", timing["pooled_real_time_factor"]), "", "", "", ""]
-    )
+    rows.append(["real-time factor, pooled", "", _value("x", timing["pooled_real_time_factor"]), "", "", "", ""])
     return rows
 
 
@@ -108,9 +106,7 @@ def class_rows(doc: dict) -> tuple[list[str], list[list[str]]]:
     n_classes = len(conf["matrix"])
     header = ["true class", "n", "accuracy", "95 % CI", *(str(c) for c in range(n_classes)), "missed"]
     rows = []
-    for entry, counts, missed in zip(
-        classification["per_class"], conf["matrix"], conf["not_reported"], strict=True
-    ):
+    for entry, counts, missed in zip(classification["per_class"], conf["matrix"], conf["not_reported"], strict=True):
         lo, hi = entry["wilson95"]
         rows.append(
             [
@@ -167,9 +163,7 @@ def seeds_table(doc: dict) -> Table:
     """Rich table with one row per seed."""
     table = Table(title=_title(doc))
     for col in SEED_COLUMNS:
-        table.add_column(
-            col, justify="right" if col in ("seed", "mission time", "loc. error max", "RTF") else "left"
-        )
+        table.add_column(col, justify="right" if col in ("seed", "mission time", "loc. error max", "RTF") else "left")
     for row in seed_rows(doc):
         style = "red" if row[1].startswith(("failed", "timeout")) else None
         table.add_row(*row, style=style)
@@ -220,8 +214,7 @@ def sweep_markdown(doc: dict) -> str:
     ]
     if failed:
         parts.append(
-            "## Failed seeds\n\n"
-            + "\n".join(f"- seed {r['seed']}: {r['error']}  \n  `{r['command']}`" for r in failed)
+            "## Failed seeds\n\n" + "\n".join(f"- seed {r['seed']}: {r['error']}  \n  `{r['command']}`" for r in failed)
         )
     return "\n\n".join(parts) + "\n"
 

@@ -46,5 +46,6 @@ UR5_DH_ALPHA_RAD = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
 # over the shoulder and elbow angles; the earlier, lower pose let a carried brick rub the upper arm,
 # and that internal contact pushed the whole robot off course). Every link stays out of both
 # cameras' views (checked by rendering).
-CARRY_Q_RAD = np.array([-math.pi / 2, -2.2, 1.8, math.pi / 2 + 0.4, math.pi / 2, 0.0])  # q2 + q3 + q4 = pi/2: pointing down
+# q2 + q3 + q4 = pi/2: the gripper points straight down.
+CARRY_Q_RAD = np.array([-math.pi / 2, -2.2, 1.8, math.pi / 2 + 0.4, math.pi / 2, 0.0])
 CARRY_Q_RAD.setflags(write=False)

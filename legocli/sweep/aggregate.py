@@ -210,9 +210,7 @@ def aggregate(rows: Sequence[dict], summaries: Sequence[dict]) -> dict:
         },
         "success": proportion(sum(episode_success(s) for s in summaries), len(summaries) + failed_seeds),
         "kpi": {k: describe(s["kpi"].get(k) for s in summaries) for k in kpi_keys},
-        "localization_error_m": describe(
-            b.get("localization_error_m") for s in summaries for b in s["bricks"]
-        ),
+        "localization_error_m": describe(b.get("localization_error_m") for s in summaries for b in s["bricks"]),
         "classification": {
             "accuracy": proportion(sum(bool(b["correct_class"]) for b in truth), len(truth)),
             "per_class": per_class_accuracy(conf),

@@ -86,9 +86,7 @@ class _Progress:
             TextColumn(f"[bold]{label}[/]"),
             BarColumn(),
             MofNCompleteColumn(),
-            TextColumn(
-                "[red]{task.fields[failed]} failed[/] · {task.fields[running]} running{task.fields[note]}"
-            ),
+            TextColumn("[red]{task.fields[failed]} failed[/] · {task.fields[running]} running{task.fields[note]}"),
             TimeElapsedColumn(),
             TextColumn("ETA"),
             TimeRemainingColumn(),
@@ -116,15 +114,9 @@ class _Progress:
 
 
 @click.command("sweep")
-@click.option(
-    "--assignment", "-a", type=click.IntRange(1, 3), default=1, show_default=True, help="Assignment to run."
-)
-@click.option(
-    "--seeds", "-k", "count", type=click.IntRange(1), default=10, show_default=True, help="Number of seeds."
-)
-@click.option(
-    "--start-seed", "-s", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="First seed."
-)
+@click.option("--assignment", "-a", type=click.IntRange(1, 3), default=1, show_default=True, help="Assignment to run.")
+@click.option("--seeds", "-k", "count", type=click.IntRange(1), default=10, show_default=True, help="Number of seeds.")
+@click.option("--start-seed", "-s", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="First seed.")
 @click.option(
     "--map",
     "map_path",
@@ -132,12 +124,8 @@ class _Progress:
     default=None,
     help="map.txt for every episode. Default: maps/assignment<N>.txt.",
 )
-@click.option(
-    "--strategy", default=None, help="Mission strategy of every episode (assignments that have several)."
-)
-@click.option(
-    "--jobs", "-j", type=click.IntRange(1), default=None, help="Episodes at once. Default: all cores."
-)
+@click.option("--strategy", default=None, help="Mission strategy of every episode (assignments that have several).")
+@click.option("--jobs", "-j", type=click.IntRange(1), default=None, help="Episodes at once. Default: all cores.")
 @click.option(
     "--executor",
     type=click.Choice(["local", "dask", "ray"]),
@@ -158,9 +146,7 @@ class _Progress:
     show_default=True,
     help="Wall-time limit of one episode, seconds; then its worker is killed and the seed is failed.",
 )
-@click.option(
-    "--resume", is_flag=True, help="Skip seeds whose summary.json in the folder matches this sweep."
-)
+@click.option("--resume", is_flag=True, help="Skip seeds whose summary.json in the folder matches this sweep.")
 @click.option(
     "--out",
     "out_dir",
@@ -170,9 +156,7 @@ class _Progress:
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the aggregates as JSON instead of the tables.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no tables (files are still written).")
-@click.option(
-    "--episode", "episode", default=DEFAULT_EPISODE, hidden=True, help="module:function run per seed."
-)
+@click.option("--episode", "episode", default=DEFAULT_EPISODE, hidden=True, help="module:function run per seed.")
 def sweep_command(**options) -> None:
     """Run many seeds of an assignment in parallel and aggregate the course's KPIs.
 

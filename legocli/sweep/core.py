@@ -131,9 +131,7 @@ def load_resumable(spec: SweepSpec, seed: int) -> dict | None:
 def summary_row(seed: int, summary: dict, command: str) -> dict:
     """The sweep table's row of a seed that produced a summary."""
     kpi = summary.get("kpi", {})
-    errors = [
-        b["localization_error_m"] for b in summary["bricks"] if b.get("localization_error_m") is not None
-    ]
+    errors = [b["localization_error_m"] for b in summary["bricks"] if b.get("localization_error_m") is not None]
     return {
         "seed": seed,
         "status": "ok" if summary["completed"] else "incomplete",
