@@ -125,9 +125,19 @@ def sample_assignment3(
     return out
 
 
+def _footprint_bounds(cls: int, R_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Corners (min, max) of the footprint in the yaw-free frame, relative to the brick origin."""
+    local = _box_corners(cls) @ R_pose.T
+    return local[:, :2].min(axis=0), local[:, :2].max(axis=0)
+
+
 def _place_area(area, centre, area_radius_m, specs, rng, min_gap_m, clearance_m) -> list[BrickPlacement]:
     """Rejection sampling of the bricks of one area; the whole area starts again when one fails."""
     cx, cy = float(centre[0]), float(centre[1])
+    for cls, pose, side_sign, _ in specs:
+        lo, hi = _footprint_bounds(cls, pose_rotation(pose, side_sign))
+        if math.hypot(*(hi - lo)) / 2.0 > area_radius_m:
+            raise ValueError(f"area {area}: a {pose} brick of class {cls} cannot fit in radius {area_radius_m} m")
     for _ in range(MAX_AREA_ATTEMPTS):
         placed: list[tuple[BrickPlacement, np.ndarray]] = []
         for cls, pose, side_sign, colour in specs:
@@ -142,8 +152,7 @@ def _place_area(area, centre, area_radius_m, specs, rng, min_gap_m, clearance_m)
 
 def _place_one(area, centre, area_radius_m, cls, pose, side_sign, colour, placed, rng, min_gap_m):
     R_pose = pose_rotation(pose, side_sign)
-    local = _box_corners(cls) @ R_pose.T
-    lo, hi = local[:, :2].min(axis=0), local[:, :2].max(axis=0)
+    lo, hi = _footprint_bounds(cls, R_pose)
     offset_xy = (lo + hi) / 2.0  # footprint centre relative to the origin, before yaw
     half_min = float((hi - lo).min()) / 2.0
     reach_m = area_radius_m - half_min
