@@ -28,11 +28,12 @@ def _fail(err: LegoError) -> None:
 ASSIGNMENT = click.option(
     "--assignment",
     "-a",
-    type=click.IntRange(1, 2),
-    default=1,
+    type=click.IntRange(1, 3),
+    default=3,
     show_default=True,
     help="Which assignment of the course to run: 1 find, localize and classify one brick per area; "
-    "2 also pick each brick and drop it into the basket of its class.",
+    "2 also pick each brick and drop it into the basket of its class; 3 route on the map graph, "
+    "0-3 bricks per area in any pose, explore areas on the way to the baskets.",
 )
 SEED = click.option(
     "--seed",
@@ -81,6 +82,14 @@ def cli() -> None:
     default=None,
     help="Output folder. Default: outputs/<assignment>-<seed>/.",
 )
+@click.option(
+    "--strategy",
+    type=click.Choice(["greedy", "plan"]),
+    default="greedy",
+    show_default=True,
+    help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan searches the best order "
+    "of pick-ups and deliveries once the areas are known.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def run(
     assignment: int,
@@ -88,6 +97,7 @@ def run(
     map_path: Path | None,
     world_path: Path | None,
     out_dir: Path | None,
+    strategy: str,
     quiet: bool,
 ) -> None:
     """Run one episode of the mission and write its outputs.
@@ -104,7 +114,7 @@ def run(
     from legocli.mission.runner import load_inputs, make_config, run_episode
 
     try:
-        cfg = make_config(assignment)
+        cfg = make_config(assignment, strategy)
         inputs = load_inputs(cfg, seed, map_path, world_path)
         out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
         console = Console(stderr=True, quiet=quiet)

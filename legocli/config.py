@@ -146,7 +146,9 @@ class ArmConfig:
     reach_min_m: float = 0.62
     reach_max_m: float = 0.95
     reach_lateral_m: float = 0.2
-    pick_distance_m: float = 0.75
+    # Far enough that the base's front (0.45 m ahead) stays 0.4 m from the brick: clear of its
+    # neighbours in the same area (at most 0.3 m away, plus their half-length).
+    pick_distance_m: float = 0.85
     basket_stop_distance_m: float = 0.75
     ik_restarts: int = 12
 
@@ -173,7 +175,8 @@ class WorldConfig:
 class MissionConfig:
     """Mission-level settings."""
 
-    assignment: int = 1
+    assignment: int = 3
+    strategy: str = "greedy"
     max_mission_time_s: float = 1200.0
 
 

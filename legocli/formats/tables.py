@@ -31,6 +31,13 @@ def kpi_table(summary: dict) -> Table:
         )
     if "KPI-3-1_mission_time_s" in kpi:
         table.add_row("KPI-3-1", "assignment 3 mission time", f"{kpi['KPI-3-1_mission_time_s']:.2f} s")
+        route, oracle = summary.get("route_length_m"), summary.get("oracle_route_length_m")
+        if route is not None and oracle:
+            table.add_row(
+                "",
+                f"route ({summary.get('strategy')}) / oracle",
+                f"{route:.2f} m / {oracle:.2f} m ({route / oracle:.2f}×)",
+            )
     table.add_section()
     table.add_row("", "bricks reported / in world", f"{summary['bricks_reported']} / {summary['bricks_in_world']}")
     table.add_row(

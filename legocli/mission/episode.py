@@ -12,10 +12,11 @@ from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.mission.arm import ArmDriver
+from legocli.mission.assignment3 import Assignment3
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes, LookResult, in_area
-from legocli.mission.pick import pick, plan_standing_grasp, store
+from legocli.mission.pick import pick, plan_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, child_rng
 from legocli.planning.stops import clear_stop_pose
@@ -73,8 +74,12 @@ class Episode:
             self.event("start", f"assignment {cfg.mission.assignment}, seed {self.seed}")
             if cfg.mission.assignment == 1:
                 self._assignment1()
-            else:
+            elif cfg.mission.assignment == 2:
                 self._assignment2()
+            else:
+                self.assignment3 = Assignment3(self, cfg.mission.strategy)
+                self.assignment3.run()
+                self.result.route_length_m = self.assignment3.route_cost / 100.0
             self.result.wall_time_s = time.perf_counter() - t_start
             self.result.mission_time_s = self.loop.mission_time_s
             self.result.mission_steps = scene.steps - self.loop.mission_start_step
@@ -96,6 +101,10 @@ class Episode:
         p = self.loop.pose
         target = stop_pose_facing(cx, cy, p.x_m, p.y_m, self.cfg.base.stop_distance_m)
         self.driver.move_to(*target)
+        return self._look_at(area, target)
+
+    def _look_at(self, area: int, target: tuple[float, float, float]) -> LookResult:
+        """At an area's stop pose: correct the heading, re-localize, look, record the visit."""
         corrections = self.driver.arrive(*target)
         if corrections:
             self.event("corrected", f"area {area}: heading corrected {corrections} time(s) on arrival", area)
@@ -135,6 +144,7 @@ class Episode:
                 estimated_xy_m=best.xy_world_m,
                 estimated_yaw_rad=best.yaw_rad,
                 seen_at_s=round(self.loop.mission_time_s, 6),
+                estimated_pose=best.pose,
             )
         )
         x, y = best.xy_world_m
@@ -187,9 +197,14 @@ class Episode:
 
     def _collect(self, index: int) -> None:
         """Pick the reported brick and drop it into the basket of its estimated class."""
+        if self._pick_report(index):
+            self._store_report(index, approach=True)
+
+    def _pick_report(self, index: int) -> bool:
+        """Approach (if out of reach) and pick a reported brick, with a bounded retry."""
         rep = self.result.reports[index]
         area, cls = rep.area, rep.estimated_class
-        plan = plan_standing_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, self.cfg.arm)
+        plan = plan_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, rep.estimated_pose, self.cfg.arm)
         if not self._within_reach(plan.xy_world_m):
             self._approach(plan.xy_world_m, self.cfg.arm.pick_distance_m)
         picked = pick(self.arm, self.grasp, self._est(), plan)
@@ -203,16 +218,26 @@ class Episode:
             arm_time += picked.duration_s
         if not picked.success:
             self._fail(index, area, f"pick failed after {attempts} attempt(s): {picked.reason}")
-            return
+            return False
+        self.result.reports[index] = replace(rep, arm_time_s=round(arm_time, 6), outcome="picked")
         self.event("picked", f"area {area}: class {cls} picked in {picked.duration_s:.2f} s", area)
-        basket_xy = self.map.baskets_xy[cls]
-        self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
+        return True
+
+    def _store_report(self, index: int, approach: bool) -> bool:
+        """Drop the held brick into the basket of its estimated class (driving there if asked)."""
+        rep = self.result.reports[index]
+        basket_xy = self.map.baskets_xy[rep.estimated_class]
+        if approach:
+            self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
         stored = store(self.arm, self.grasp, self._est(), basket_xy, self.cfg.baskets)
         if not stored.success:
-            self._fail(index, area, f"store failed: {stored.reason}")
-            return
-        self.result.reports[index] = replace(rep, arm_time_s=round(arm_time + stored.duration_s, 6), outcome="stored")
-        self.event("dropped", f"class {cls} dropped into its basket", area)
+            self._fail(index, rep.area, f"store failed: {stored.reason}")
+            return False
+        self.result.reports[index] = replace(
+            rep, arm_time_s=round((rep.arm_time_s or 0.0) + stored.duration_s, 6), outcome="stored"
+        )
+        self.event("dropped", f"class {rep.estimated_class} dropped into its basket", rep.area)
+        return True
 
     def _fail(self, index: int, area: int, reason: str) -> None:
         self.result.reports[index] = replace(self.result.reports[index], outcome=reason)

@@ -32,6 +32,7 @@ class Seen:
     class_index: int
     confidence: float
     detection: object
+    pose: str = "standing"
 
 
 @dataclass
@@ -71,6 +72,7 @@ class Eyes:
                     int(cls.class_index),
                     float(cls.confidence),
                     det,
+                    str(getattr(cls, "pose", "standing")),
                 )
             )
         return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)

@@ -11,7 +11,7 @@ from legocli.formats.atomic import write_json_atomic, write_text_atomic
 from legocli.formats.output import format_output
 from legocli.formats.world import WorldSpec, save_world
 from legocli.mission.results import EpisodeResult
-from legocli.mission.scoring import score
+from legocli.mission.scoring import oracle_route_length, score
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Fields of summary.json that depend on the machine, not on the seed and config."""
@@ -28,13 +28,17 @@ def build_summary(result: EpisodeResult, world: WorldSpec, cfg: Config, map_path
         "seed": result.seed,
         "map": map_path,
         "config": cfg.to_dict(),
+        "strategy": cfg.mission.strategy if result.assignment == 3 else None,
         "completed": result.completed,
+        "success": scored["success"],
         "failures": list(result.failures),
         "mission_time_s": result.mission_time_s,
         "mission_steps": result.mission_steps,
         "wall_time_s": result.wall_time_s,
         "setup_wall_time_s": result.setup_wall_time_s,
         "real_time_factor": result.mission_time_s / result.wall_time_s if result.wall_time_s > 0 else 0.0,
+        "route_length_m": result.route_length_m,
+        "oracle_route_length_m": oracle_route_length(world) if result.assignment == 3 else None,
         "bricks_in_world": len(world.bricks),
         "bricks_reported": len(result.reports),
         "bricks": scored["bricks"],

@@ -40,14 +40,28 @@ class GraspPlan:
     top_height_m: float
 
 
-def plan_standing_grasp(
-    xy_world_m: tuple[float, float], yaw_world_rad: float, brick_class: int, cfg: ArmConfig
+def plan_grasp(
+    xy_world_m: tuple[float, float], yaw_world_rad: float, brick_class: int, pose: str, cfg: ArmConfig
 ) -> GraspPlan:
-    """Grasp of a standing brick: close across its short side, pads around the body's middle."""
+    """Grasp of a brick in its estimated pose; the fingers close across the dimension that lies flat.
+
+    * standing: across the short side x; pads around the body's middle (the studs are narrower).
+    * lying on a side (x vertical): across the height (studs included, at most 57 mm); pads at half
+      the lying brick's height.
+    * upside down (resting on its studs): across x, pads around the body, which sits on the studs.
+
+    The long axis stays horizontal in every pose, so the gripper is aligned with it (report ch. 3).
+    """
     b = brick(brick_class)
-    return GraspPlan(
-        xy_world_m, yaw_world_rad, b.size_x_m, max(cfg.min_grasp_height_m, b.body_height_m / 2.0), b.height_m
-    )
+    lowest = cfg.min_grasp_height_m
+    if pose == "lying":
+        return GraspPlan(xy_world_m, yaw_world_rad, b.height_m, max(lowest, b.size_x_m / 2.0), b.size_x_m)
+    if pose == "upside_down":
+        from legocli.catalog import STUD_HEIGHT_M
+
+        centre = STUD_HEIGHT_M + b.body_height_m / 2.0
+        return GraspPlan(xy_world_m, yaw_world_rad, b.size_x_m, max(lowest, centre), b.height_m)
+    return GraspPlan(xy_world_m, yaw_world_rad, b.size_x_m, max(lowest, b.body_height_m / 2.0), b.height_m)
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ class BrickReport:
     seen_at_s: float
     arm_time_s: float | None = None
     outcome: str = "reported"
+    estimated_pose: str = "standing"
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,7 @@ class EpisodeResult:
     wall_time_s: float = 0.0
     setup_wall_time_s: float = 0.0
     final_bricks: list[dict] = field(default_factory=list)
+    route_length_m: float | None = None
 
     @property
     def completed(self) -> bool:

@@ -30,9 +30,9 @@ def default_map(assignment: int) -> Path:
     return MAPS_DIR / f"assignment{assignment}.txt"
 
 
-def make_config(assignment: int) -> Config:
-    """The default configuration for an assignment."""
-    return Config().replace(mission=MissionConfig(assignment=assignment))
+def make_config(assignment: int, strategy: str = "greedy") -> Config:
+    """The default configuration for an assignment (and, for assignment 3, a route strategy)."""
+    return Config().replace(mission=MissionConfig(assignment=assignment, strategy=strategy))
 
 
 def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path: Path | None = None) -> RunInputs:

@@ -83,6 +83,7 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
                 row["delivered_basket"] = basket_containing(
                     centre, baskets_xy, basket_cfg.inner_size_m, basket_cfg.wall_height_m
                 )
+                row["in_right_basket"] = row["delivered_basket"] == b.brick_class
         if ri is not None:
             rep = result.reports[ri]
             row["area"] = rep.area
@@ -128,4 +129,26 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
         kpi["bricks_in_right_basket"] = sum(
             1 for b in truth if b.get("delivered_basket") is not None and b["delivered_basket"] == b["true_class"]
         )
-    return {"bricks": bricks, "stops": stops, "kpi": kpi}
+    if with_baskets:
+        success = bool(truth) and all(b.get("in_right_basket") for b in truth) or not truth
+    else:
+        success = all(
+            b["correct_class"] and b["localization_error_m"] is not None and b["localization_error_m"] <= 0.010
+            for b in truth
+        )
+    if result.assignment == 3:
+        kpi["KPI-3-1_mission_time_s"] = result.mission_time_s
+    return {"bricks": bricks, "stops": stops, "kpi": kpi, "success": success}
+
+
+def oracle_route_length(world: WorldSpec) -> float | None:
+    """Best route length given full knowledge of the world (graph metres; scoring only)."""
+    from legocli.planning.strategy import oracle_route_length_m
+
+    by_area: dict[int, list[int]] = {}
+    for b in world.bricks:
+        by_area.setdefault(b.area, []).append(b.brick_class)
+    try:
+        return oracle_route_length_m(world.map_spec(), by_area)
+    except Exception:  # noqa: BLE001 - a world the exact search cannot take is scored without it
+        return None

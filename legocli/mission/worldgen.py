@@ -14,7 +14,7 @@ from legocli.catalog import NUM_CLASSES
 from legocli.config import Config
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import BrickPlacement, WorldSpec
-from legocli.geometry.transforms import quat_from_yaw
+from legocli.geometry.transforms import quat_from_yaw, quat_to_matrix
 from legocli.mission.seeds import WORLD_STREAM, child_rng
 
 BRIGHT_COLOURS = (
@@ -65,11 +65,24 @@ def settle(bricks: list[BrickPlacement], cfg: Config) -> list[BrickPlacement]:
             area=b.area,
             position_m=tuple(round(v, 9) for v in s.position_m),
             orientation_xyzw=_normalised(s.orientation_xyzw),
-            pose=b.pose,
+            pose=pose_label(s.orientation_xyzw),
             colour_rgba=b.colour_rgba,
         )
         for b, s in zip(bricks, states, strict=True)
     ]
+
+
+def pose_label(orientation_xyzw) -> str:
+    """How a brick rests, from where its z axis points: up standing, down upside down, else lying.
+
+    Recomputed after settling, because physics may tip a brick out of the pose it was dropped in.
+    """
+    z_up = quat_to_matrix(orientation_xyzw)[2, 2]
+    if z_up > 0.7:
+        return "standing"
+    if z_up < -0.7:
+        return "upside_down"
+    return "lying"
 
 
 def _normalised(q) -> tuple[float, float, float, float]:
@@ -94,7 +107,9 @@ def generate_world(assignment: int, seed: int, map_spec: MapSpec, map_text: str,
     if assignment in (1, 2):
         bricks = sample_assignment1(map_spec, cfg, rng)
     else:
-        raise NotImplementedError("assignment 3 worlds are not implemented yet")
+        from legocli.mission.sampling import sample_assignment3
+
+        bricks = sample_assignment3(map_spec, cfg.world.area_radius_m, rng)
     return WorldSpec(
         assignment=assignment,
         seed=seed,
