@@ -42,8 +42,8 @@ def _strip_wall_clock(summary: dict) -> dict:
 
 
 def test_same_seed_twice_gives_identical_outputs(tmp_path):
-    r1, a = _run(tmp_path, "a", "--seed", "5")
-    r2, b = _run(tmp_path, "b", "--seed", "5")
+    r1, a = _run(tmp_path, "a", "--assignment", "1", "--seed", "5")
+    r2, b = _run(tmp_path, "b", "--assignment", "1", "--seed", "5")
     assert r1.exit_code == r2.exit_code == 0
     assert (a / "OUTPUT.txt").read_bytes() == (b / "OUTPUT.txt").read_bytes()
     assert (a / "world.json").read_bytes() == (b / "world.json").read_bytes()
@@ -55,10 +55,10 @@ def test_same_seed_twice_gives_identical_outputs(tmp_path):
 
 def test_world_file_reproduces_the_seeded_run(tmp_path):
     world_file = tmp_path / "w.json"
-    result = CliRunner().invoke(cli, ["world", "--seed", "7", "-o", str(world_file)])
+    result = CliRunner().invoke(cli, ["world", "--assignment", "1", "--seed", "7", "-o", str(world_file)])
     assert result.exit_code == 0, result.output
-    r1, a = _run(tmp_path, "a", "--seed", "7")
-    r2, b = _run(tmp_path, "b", "--seed", "7", "--world", str(world_file))
+    r1, a = _run(tmp_path, "a", "--assignment", "1", "--seed", "7")
+    r2, b = _run(tmp_path, "b", "--assignment", "1", "--seed", "7", "--world", str(world_file))
     assert r1.exit_code == r2.exit_code == 0
     assert (a / "OUTPUT.txt").read_bytes() == (b / "OUTPUT.txt").read_bytes()
     assert (a / "world.json").read_bytes() == world_file.read_bytes()
