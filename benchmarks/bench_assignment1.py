@@ -12,9 +12,10 @@ import argparse
 import statistics
 import time
 
-from legocli.config import MAPS_DIR, Config
+from legocli.config import MAPS_DIR
 from legocli.formats.mapfile import load_map
 from legocli.mission.episode import Episode
+from legocli.mission.runner import make_config
 from legocli.mission.scoring import score
 from legocli.mission.worldgen import generate_world
 
@@ -24,7 +25,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--start-seed", type=int, default=0)
     args = ap.parse_args()
-    cfg = Config()
+    cfg = make_config(1)
     path = MAPS_DIR / "assignment1.txt"
     map_spec = load_map(path)
     text = path.read_text()

@@ -19,6 +19,7 @@ from legocli.config import MAPS_DIR, Config
 from legocli.formats.mapfile import load_map
 from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.mission.episode import Episode
+from legocli.mission.runner import make_config
 from legocli.mission.worldgen import generate_world
 from legocli.sim.scene import Scene
 
@@ -41,7 +42,7 @@ def main() -> None:
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
-    cfg = Config()
+    cfg = make_config(1)
     path = MAPS_DIR / "assignment1.txt"
     map_spec = load_map(path)
     world = generate_world(1, args.seed, map_spec, path.read_text(), cfg)

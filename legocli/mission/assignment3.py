@@ -91,6 +91,8 @@ class Assignment3:
             stop_nodes=stop_nodes,
             stop_distances_m=radii,
         )
+        if ep.recorder is not None:
+            ep.recorder.on_plan(ep.loop.mission_time_s, [(p.x_m, p.y_m), *(w.xy for w in plan.waypoints)])
         if not plan.clear:
             ep.event("route", f"no fully clear route along {list(path)}; driving the nearest one")
         for wp in plan.waypoints:

@@ -36,8 +36,10 @@ class Episode:
         seed: the run's seed; the episode's noise comes from its episode stream.
     """
 
-    def __init__(self, cfg: Config, map_spec: MapSpec, world: WorldSpec, seed: int) -> None:
+    def __init__(self, cfg: Config, map_spec: MapSpec, world: WorldSpec, seed: int, recorder_factory=None) -> None:
         self.cfg = cfg
+        self.recorder_factory = recorder_factory
+        self.recorder = None
         self.map = map_spec
         self.world = world
         self.seed = seed
@@ -47,7 +49,10 @@ class Episode:
 
     def event(self, kind: str, message: str, area: int | None = None) -> None:
         """Record a mission event at the current simulated time."""
-        self.result.events.append(Event(round(self.loop.mission_time_s, 6), kind, message, area))
+        event = Event(round(self.loop.mission_time_s, 6), kind, message, area)
+        self.result.events.append(event)
+        if self.recorder is not None:
+            self.recorder.on_event(event)
 
     def run(self) -> EpisodeResult:
         """Build the scene, run the mission, and return the (unscored) result."""
@@ -69,6 +74,11 @@ class Episode:
                 self.arm = ArmDriver(self.loop, cfg.arm, self.rng)
                 self.grasp = Grasp(robot, list(scene.brick_bodies))
             self.scene = scene
+            if self.recorder_factory is not None:
+                # The trace samples the state from the loop's hooks; it never steers the robot.
+                self.recorder = self.recorder_factory(scene)
+                self.loop.on_step.append(self.recorder.on_control_step)
+                self.recorder.on_control_step(self.loop)
             t_start = time.perf_counter()
             self.result.setup_wall_time_s = t_start - t_setup
             self.event("start", f"assignment {cfg.mission.assignment}, seed {self.seed}")
@@ -112,7 +122,8 @@ class Episode:
         est_pose = (est.x_m, est.y_m, est.yaw_rad)
         self.event("arrived", f"area {area} at ({est.x_m:.3f}, {est.y_m:.3f})", area)
         look = self.eyes.look(self.scene, est_pose)
-        self.looks.append((area, self.loop.mission_time_s, look))
+        if self.recorder is not None:
+            self.recorder.on_look(self.loop.mission_time_s, area, look, self.cfg.cameras)
         self.result.visits.append(
             AreaVisit(
                 area=area,

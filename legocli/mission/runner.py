@@ -6,6 +6,7 @@ run writes.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -57,12 +58,52 @@ def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path
     return RunInputs(map_spec, str(path), generate_world(assignment, seed, map_spec, text, cfg), seed)
 
 
+TRACE_NAME = "trace.mcap"
+
+
 def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> dict:
-    """Simulate one episode and write its folder; returns the summary (as in summary.json)."""
+    """Simulate one episode and write its folder; returns the summary (as in summary.json).
+
+    The trace is written to a temporary name in the folder and renamed when complete, like every
+    other output, so a killed run never leaves a half-written ``trace.mcap``.
+    """
     from legocli.mission.episode import Episode
     from legocli.mission.outputs import build_summary, write_run
 
-    result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed).run()
-    summary = build_summary(result, inputs.world, cfg, inputs.map_path, command)
-    write_run(Path(out_dir), result, inputs.world, summary)
+    out_dir = Path(out_dir)
+    recorders = []
+    factory = None
+    if cfg.trace.enabled:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        partial = out_dir / f".{TRACE_NAME}.partial"
+
+        def factory(scene):
+            from legocli.sim.playback import StateCapture
+            from legocli.trace.recorder import Recorder
+
+            rec = Recorder(
+                partial,
+                cfg,
+                seed=inputs.seed,
+                command=command,
+                map_spec=inputs.map_spec,
+                map_path=inputs.map_path,
+                map_text=inputs.world.map_text,
+                world=inputs.world,
+                capture=StateCapture(scene),
+            )
+            recorders.append(rec)
+            return rec
+
+    try:
+        result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed, recorder_factory=factory).run()
+        summary = build_summary(result, inputs.world, cfg, inputs.map_path, command)
+        for rec in recorders:
+            rec.finish(summary, result.final_bricks)
+    finally:
+        for rec in recorders:
+            rec.close()
+    if recorders:
+        os.replace(out_dir / f".{TRACE_NAME}.partial", out_dir / TRACE_NAME)
+    write_run(out_dir, result, inputs.world, summary)
     return summary

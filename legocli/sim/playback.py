@@ -1,8 +1,8 @@
 """Kinematic state in and out of PyBullet: capturing it for the trace, re-posing it for replay videos.
 
-:class:`StateCapture` reads the true poses of the robot's links, its joint positions and the bricks'
-poses with batched PyBullet calls, as positions and xyzw quaternions (no matrix conversions), fast
-enough to run at the trace's 30 Hz. :class:`KinematicPlayer` rebuilds a run's scene without
+:class:`StateCapture` reads the robot's true base pose, its joint positions and the bricks' poses
+(positions and xyzw quaternions, no matrix conversions) fast enough to run at the trace's 30 Hz, and
+without side effects on the simulation. :class:`KinematicPlayer` rebuilds a run's scene without
 physics (never stepped) and renders it from recorded states with a camera that follows the robot.
 """
 
@@ -18,8 +18,6 @@ from legocli.sim.scene import Scene
 from legocli.trace.state import KinematicState, quat_multiply, quat_rotate
 
 _AREA_RGBA = (0.15, 0.3, 0.8, 1.0)
-_BASKET_RGBA = (0.15, 0.6, 0.25, 1.0)
-_BASKET_SIZE_M = (0.3, 0.3, 0.15)
 
 
 def _offsets(client: int, bodies: list[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -73,9 +71,6 @@ class StateCapture:
         c = scene.client
         self._client = c
         self._body = robot.body
-        links = sorted((i, n) for n, i in robot.link_index.items() if i >= 0)
-        self._link_indices = [i for i, _ in links]
-        self.link_names = tuple(n for _, n in links)
         movable = []
         for j in range(pb.getNumJoints(robot.body, physicsClientId=c)):
             info = pb.getJointInfo(robot.body, j, physicsClientId=c)
@@ -86,33 +81,38 @@ class StateCapture:
         base_t, base_q = _offsets(c, [robot.body])
         self._base_off = (tuple(base_t[0].tolist()), tuple(base_q[0].tolist()))
         self._bricks = list(scene.brick_bodies)
-        self._brick_off = _offsets(c, self._bricks)
-        self._brick_raw: list | None = None
+        off_t, off_q = _offsets(c, self._bricks)
+        self._brick_off = [(tuple(t), tuple(q)) for t, q in zip(off_t.tolist(), off_q.tolist(), strict=True)]
+        self._brick_raw: list = [None] * len(self._bricks)
+        self._brick_frames: list = [None] * len(self._bricks)
         self._brick_poses: tuple[np.ndarray, np.ndarray] | tuple[None, None] = (None, None)
 
     def __call__(self, scene: Scene) -> KinematicState:
-        """The scene's current true state (the brick arrays are the same objects while no brick moves)."""
+        """The scene's current true state (the brick arrays are the same objects while no brick moves).
+
+        Only base, joint and brick states are read: they never change the simulation (link states
+        would need PyBullet's forward-kinematics pass, which does).
+        """
         c, body = self._client, self._body
         pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
         base_p, base_q = _compose(pos, orn, *self._base_off)
-        states = pb.getLinkStates(body, self._link_indices, computeForwardKinematics=True, physicsClientId=c)
         joints = pb.getJointStates(body, self._joint_indices, physicsClientId=c)
         if self._bricks:
-            raw = [pb.getBasePositionAndOrientation(b, physicsClientId=c) for b in self._bricks]
-            # PyBullet hands back identical numbers for bricks at rest, so the conversion can be skipped.
-            if raw != self._brick_raw:
-                self._brick_raw = raw
-                self._brick_poses = _frames_from_com([p for p, _ in raw], [q for _, q in raw], *self._brick_off)
-        return KinematicState(
-            base_p,
-            base_q,
-            self.link_names,
-            [s[4] for s in states],
-            [s[5] for s in states],
-            self.joint_names,
-            [s[0] for s in joints],
-            *self._brick_poses,
-        )
+            # PyBullet hands back identical numbers for a brick at rest, so only moved ones are converted,
+            # and the arrays stay the same objects while none moved.
+            changed = False
+            for k, b in enumerate(self._bricks):
+                raw = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+                if raw != self._brick_raw[k]:
+                    self._brick_raw[k] = raw
+                    self._brick_frames[k] = _compose(*raw, *self._brick_off[k])
+                    changed = True
+            if changed:
+                self._brick_poses = (
+                    np.array([f[0] for f in self._brick_frames]),
+                    np.array([f[1] for f in self._brick_frames]),
+                )
+        return KinematicState(base_p, base_q, self.joint_names, [s[0] for s in joints], *self._brick_poses)
 
 
 class KinematicPlayer:
@@ -121,7 +121,7 @@ class KinematicPlayer:
     Args:
         cfg: the run's configuration (scene settings).
         world: the run's world (bricks with their colours).
-        map_spec: the map; its areas and baskets are drawn as flat visual shapes.
+        map_spec: the map; its areas are drawn as flat discs, its baskets as in the mission's scene.
         width_px, height_px: image size.
         distance_m, pitch_deg, yaw_deg: the camera's distance from the robot and its fixed direction
             (PyBullet's yaw/pitch convention, degrees).
@@ -147,14 +147,12 @@ class KinematicPlayer:
         self._size = (int(width_px), int(height_px))
         self._camera = (float(distance_m), float(pitch_deg), float(yaw_deg))
         self._proj = pb.computeProjectionMatrixFOV(60.0, width_px / height_px, 0.05, 50.0, physicsClientId=c)
-        r = world.area_radius_m
-        disc = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=0.002, rgbaColor=_AREA_RGBA, physicsClientId=c)
-        half = [s / 2 for s in _BASKET_SIZE_M]
-        box = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=_BASKET_RGBA, physicsClientId=c)
+        self.scene.add_baskets(map_spec.baskets_xy)
+        disc = pb.createVisualShape(
+            pb.GEOM_CYLINDER, radius=world.area_radius_m, length=0.002, rgbaColor=_AREA_RGBA, physicsClientId=c
+        )
         for x, y in map_spec.areas_xy:
             pb.createMultiBody(0, -1, disc, [x, y, 0.001], physicsClientId=c)
-        for x, y in map_spec.baskets_xy:
-            pb.createMultiBody(0, -1, box, [x, y, half[2]], physicsClientId=c)
 
     def _to_com(self, positions, quats, off_t, off_q) -> tuple[np.ndarray, np.ndarray]:
         # Inverse of T_com_link: T_world_com = T_world_link @ inv(T_com_link).

@@ -62,6 +62,10 @@ class SimRobot:
         self.arm = [self.joint_index[n] for n in ARM_JOINTS]
         self.fingers = [self.joint_index[n] for n in FINGER_JOINTS]
         self._T_com_link = com_to_link(client, self.body)
+        T = self._T_com_link
+        self._com_link_rows = tuple(tuple(float(v) for v in T[i, :]) for i in range(2))
+        self._com_link_tz = float(T[2, 3])
+        self._com_link_a20 = float(T[2, 0])
         pb.changeDynamics(self.body, -1, activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
         self._arm_forces = [pb.getJointInfo(self.body, j, physicsClientId=client)[10] for j in self.arm + self.fingers]
         self.set_wheel_speeds(0.0, 0.0)
@@ -72,9 +76,25 @@ class SimRobot:
         return T_world_frame(self.client, self.body, self._T_com_link)
 
     def true_base_pose(self) -> tuple[float, float, float]:
-        """True planar pose (x, y, yaw) of ``base_link`` (ground truth: sensors and scoring only)."""
-        T = T_world_frame(self.client, self.body, self._T_com_link)
-        return float(T[0, 3]), float(T[1, 3]), math.atan2(T[1, 0], T[0, 0])
+        """True planar pose (x, y, yaw) of ``base_link`` (ground truth: sensors and scoring only).
+
+        Called every control step by the pose sensor, so it is plain float arithmetic rather than
+        4x4 numpy products (which cost several times more for one pose).
+        """
+        (px, py, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        r00 = 1 - 2 * (qy * qy + qz * qz)
+        r01 = 2 * (qx * qy - qz * qw)
+        r02 = 2 * (qx * qz + qy * qw)
+        r10 = 2 * (qx * qy + qz * qw)
+        r11 = 1 - 2 * (qx * qx + qz * qz)
+        r12 = 2 * (qy * qz - qx * qw)
+        (a00, a01, a02, tx), (a10, a11, a12, ty) = self._com_link_rows
+        x = px + r00 * tx + r01 * ty + r02 * self._com_link_tz
+        y = py + r10 * tx + r11 * ty + r12 * self._com_link_tz
+        # x axis of the link frame = R_com @ R_com_link[:, 0]
+        xx = r00 * a00 + r01 * a10 + r02 * self._com_link_a20
+        xy = r10 * a00 + r11 * a10 + r12 * self._com_link_a20
+        return x, y, math.atan2(xy, xx)
 
     def wheel_angles(self) -> tuple[float, float]:
         """Encoder readings (left, right), rad."""

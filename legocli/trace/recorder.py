@@ -1,0 +1,355 @@
+"""The episode's recorder: turns the run's states, looks and events into the trace's topics.
+
+It takes plain values (a :class:`~legocli.trace.state.KinematicState`, an estimated planar pose,
+images as arrays, events with ``time_s``/``kind``/``message``), so it needs no simulator. Frames on
+``/tf`` are ground truth: ``world -> base_link``, then the URDF's tree, ``<parent link> -> <child
+link>`` for every joint at its recorded position (fixed ones constant: cameras, tool0, tcp, ...), and
+``world -> brick_<i>`` (written only when a brick moved).
+``/base/pose`` is the robot's *estimate* of its base pose, so Foxglove shows it as an arrow beside
+the true robot model and the estimation error is visible. ``/scene`` holds the map (areas, baskets,
+graph edges), the true bricks (drawn in their ``brick_<i>`` frames), the robot's brick estimates of
+every look and the planned paths.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from legocli import __version__
+from legocli.catalog import brick
+from legocli.config import ROBOT_URDF, Config
+from legocli.errors import ConfigError
+from legocli.formats.mapfile import MapSpec
+from legocli.formats.world import WorldSpec, world_to_json
+from legocli.geometry.transforms import quat_from_yaw
+from legocli.trace import messages as msg
+from legocli.trace.state import JointTree, KinematicState, joint_frames
+from legocli.trace.writer import IMAGE_FORMATS, TraceWriter
+
+WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
+"""Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
+BRICK_MOVED_M = 1e-4
+"""A brick whose pose changed by more than this (metres, or quaternion units) gets a new ``/tf``."""
+SAMPLE_BATCH = 64
+"""State samples buffered before they are converted and written together."""
+CAMERAS = ("upper", "lower")
+"""The robot's cameras: ``LookResult.<name>_rgb`` images, ``<name>_camera_link`` optical frames."""
+
+_AREA_RGBA = (0.2, 0.45, 1.0, 0.35)
+_BASKET_RGBA = (0.2, 0.8, 0.3, 0.35)
+_EDGE_RGBA = (0.6, 0.6, 0.6, 1.0)
+_LABEL_RGBA = (1.0, 1.0, 1.0, 1.0)
+_ESTIMATE_RGBA = (1.0, 0.55, 0.0, 0.6)
+_PLAN_RGBA = (1.0, 0.9, 0.1, 1.0)
+
+
+def brick_frame(index: int) -> str:
+    """``/tf`` frame name of brick ``index`` (its URDF frame: centre of the bottom face)."""
+    return f"brick_{index}"
+
+
+def kpi_record(summary: Mapping[str, Any], wall_clock_fields: Iterable[str] = WALL_CLOCK_FIELDS) -> dict[str, Any]:
+    """The ``legocli.Kpi`` body of a run's summary (summary.json content), without wall-clock fields."""
+    drop = set(wall_clock_fields)
+    return {
+        "assignment": int(summary["assignment"]),
+        "seed": int(summary["seed"]),
+        "completed": bool(summary["completed"]),
+        "mission_time_s": float(summary["mission_time_s"]),
+        "kpi": dict(summary["kpi"]),
+        "failures": list(summary.get("failures", [])),
+        "summary": {k: v for k, v in summary.items() if k not in drop},
+    }
+
+
+class Recorder:
+    """Writes one episode's ``trace.mcap``.
+
+    Args:
+        path: the trace file to create.
+        cfg: the run's configuration (``cfg.trace`` sets the sampling rate and image format).
+        seed: the run's seed.
+        command: the command line, for the records.
+        map_spec: the parsed map; ``map_text`` its file's content and ``map_path`` its path.
+        world: the world as simulated (its JSON is attached as ``world.json``).
+        capture: ``capture(scene) -> KinematicState``, used by :meth:`on_control_step`, e.g.
+            ``legocli.sim.playback.StateCapture(scene)``; not needed when calling :meth:`on_state`.
+        urdf_path: the robot's URDF, whose joints give the links' ``/tf`` transforms.
+
+    Raises:
+        ConfigError: for a non-positive ``cfg.trace.tf_rate_hz`` or an unknown image format.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        cfg: Config,
+        *,
+        seed: int,
+        command: str,
+        map_spec: MapSpec,
+        map_path: str,
+        map_text: str,
+        world: WorldSpec,
+        capture: Callable[[Any], KinematicState] | None = None,
+        urdf_path: str | Path = ROBOT_URDF,
+    ) -> None:
+        if not cfg.trace.tf_rate_hz > 0:
+            raise ConfigError(f"trace.tf_rate_hz must be positive, got {cfg.trace.tf_rate_hz!r}")
+        if cfg.trace.image_format not in IMAGE_FORMATS:
+            formats = ", ".join(sorted(IMAGE_FORMATS))
+            raise ConfigError(f"trace.image_format must be one of {formats}, got {cfg.trace.image_format!r}")
+        self.cfg = cfg
+        self._capture = capture
+        self._next_sample = 0
+        self._plans = 0
+        self._last_bricks: np.ndarray | None = None
+        self._last_brick_source: object = None
+        self._pending: list[tuple[int, KinematicState, Sequence[float]]] = []
+        self._joint_frames = joint_frames(urdf_path)
+        self._trees: dict[tuple[str, ...], tuple[JointTree, msg.TfEncoder]] = {}
+        metadata = {
+            "legocli_version": __version__,
+            "assignment": str(cfg.mission.assignment),
+            "seed": str(seed),
+            "command": command,
+            "map_path": map_path,
+            "config": cfg.to_json(),
+        }
+        attachments = {"map.txt": map_text.encode("utf-8"), "world.json": world_to_json(world).encode("utf-8")}
+        self.writer = TraceWriter(path, metadata, attachments)
+        self._write_map(map_spec, world)
+        if world.bricks:
+            self._bricks(
+                0,
+                np.array([b.position_m for b in world.bricks], dtype=float),
+                np.array([b.orientation_xyzw for b in world.bricks], dtype=float),
+            )
+
+    # --- sampling ---------------------------------------------------------------------------
+    def due(self, time_s: float) -> bool:
+        """Whether a state sample is due at ``time_s`` (samples fall on multiples of 1 / tf_rate_hz)."""
+        return math.floor(time_s * self.cfg.trace.tf_rate_hz + 1e-6) >= self._next_sample
+
+    def on_control_step(self, loop) -> None:
+        """``ControlLoop.on_step`` hook: sample the state when due (needs ``capture``).
+
+        Reads ``loop.mission_time_s``, ``loop.pose`` (x_m, y_m, yaw_rad) and ``loop.scene``.
+        """
+        time_s = loop.mission_time_s
+        if not self.due(time_s):
+            return
+        if self._capture is None:
+            raise RuntimeError("Recorder.on_control_step needs capture=StateCapture(scene) (legocli.sim.playback)")
+        p = loop.pose
+        self.on_state(time_s, self._capture(loop.scene), (p.x_m, p.y_m, p.yaw_rad))
+
+    def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
+        """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate).
+
+        Samples are buffered and written in batches (the pose arithmetic then runs on whole arrays),
+        always before any later message, so the file stays in time order.
+
+        Args:
+            time_s: simulated mission time, s.
+            state: true base pose, joint positions and (optionally) brick poses.
+            est_pose: the robot's estimate (x_m, y_m, yaw_rad) of its base pose.
+        """
+        self._next_sample = math.floor(time_s * self.cfg.trace.tf_rate_hz + 1e-6) + 1
+        self._pending.append((msg.ns_of(time_s), state, est_pose))
+        if len(self._pending) >= SAMPLE_BATCH:
+            self._flush()
+
+    def _flush(self) -> None:
+        pending, self._pending = self._pending, []
+        start = 0
+        while start < len(pending):
+            first = pending[start][1]
+            end = start + 1
+            while end < len(pending) and pending[end][1].joint_names == first.joint_names:
+                end += 1
+            self._write_samples(pending[start:end])
+            start = end
+
+    def _write_samples(self, samples: list[tuple[int, KinematicState, Sequence[float]]]) -> None:
+        times = [t for t, _, _ in samples]
+        states = [s for _, s, _ in samples]
+        names = states[0].joint_names
+        cached = self._trees.get(names)
+        if cached is None:
+            tree = JointTree(self._joint_frames, names)
+            constant = np.vstack([np.full((1, 7), np.nan), tree.constant_values()])
+            encoder = self.writer.tf_encoder(("world", *tree.parents), ("base_link", *tree.children), constant)
+            cached = self._trees[names] = (tree, encoder)
+        tree, encoder = cached
+        positions = np.array([s.joint_positions for s in states], dtype=float).reshape(len(states), len(names))
+        local_t, local_q = tree.local_poses(positions)
+        base_p = np.array([s.base_position_m for s in states], dtype=float).reshape(-1, 1, 3)
+        base_q = np.array([s.base_quat_xyzw for s in states], dtype=float).reshape(-1, 1, 4)
+        tf = encoder.encode_many(
+            times, np.concatenate([base_p, local_t], axis=1), np.concatenate([base_q, local_q], axis=1)
+        )
+        joints = self.writer.joints_encoder(names).encode_many(times, positions)
+        poses = self.writer.base_pose_messages(times, np.array([e for _, _, e in samples], dtype=float))
+        write = self.writer.write_encoded
+        for k, t in enumerate(times):
+            write("/tf", t, tf[k])
+            write("/joint_states", t, joints[k])
+            write("/base/pose", t, poses[k])
+            s = states[k]
+            if s.brick_positions_m is not None and s.brick_quats_xyzw is not None:
+                self._bricks(t, s.brick_positions_m, s.brick_quats_xyzw)
+
+    def _bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> None:
+        # A capture that found every brick at rest hands back the very arrays it gave last time.
+        if positions_m is self._last_brick_source:
+            return
+        self._last_brick_source = positions_m
+        data = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
+        last = self._last_bricks
+        if last is None or last.shape != data.shape:
+            moved = np.arange(len(data))
+            self._last_bricks = data.copy()
+        else:
+            change = np.abs(data - last)
+            if change.max() <= BRICK_MOVED_M:
+                return
+            moved = np.flatnonzero(change.max(axis=1) > BRICK_MOVED_M)
+            last[moved] = data[moved]
+        children = tuple(brick_frame(int(i)) for i in moved)
+        encoded = self.writer.tf_encoder(("world",) * len(moved), children).encode_many(
+            [time_ns], data[None, moved, :3], data[None, moved, 3:]
+        )
+        self.writer.write_encoded("/tf", time_ns, encoded[0])
+
+    # --- mission moments --------------------------------------------------------------------
+    def on_event(self, event) -> None:
+        """``/events``: one mission event (``time_s``, ``kind``, ``message``); ``failed`` is a WARNING."""
+        self._flush()
+        level = "WARNING" if event.kind == "failed" else "INFO"
+        self.writer.log(event.time_s, level, event.kind, event.message)
+
+    def on_look(self, time_s: float, area: int, look, cameras) -> None:
+        """Images and calibrations of both cameras, and the look's brick estimates on ``/scene``.
+
+        Args:
+            time_s: simulated time of the look, s.
+            area: the area looked at (1-4).
+            look: a ``LookResult`` (``upper_rgb``, ``lower_rgb``, ``seen`` with ``xy_world_m``,
+                ``yaw_rad``, ``class_index``, ``confidence``).
+            cameras: a ``CamerasConfig`` (image sizes and focal lengths).
+        """
+        self._flush()
+        for name in CAMERAS:
+            cam = getattr(cameras, name)
+            K = np.array([[cam.fx_px, 0.0, cam.width_px / 2.0], [0.0, cam.fy_px, cam.height_px / 2.0], [0, 0, 1.0]])
+            frame = f"{name}_camera_link"
+            self.writer.calibration(time_s, name, K, cam.width_px, cam.height_px, frame)
+            self.writer.image(time_s, name, getattr(look, f"{name}_rgb"), self.cfg.trace.image_format, frame)
+        t = msg.ns_of(time_s)
+        cubes, texts = [], []
+        for s in look.seen:
+            b = brick(s.class_index)
+            x, y = s.xy_world_m
+            cubes.append(msg.cube((x, y, b.height_m / 2), quat_from_yaw(s.yaw_rad), b.size_m, _ESTIMATE_RGBA))
+            texts.append(msg.text((x, y, b.height_m + 0.08), f"{b.name} ({s.confidence:.2f})", _ESTIMATE_RGBA, 0.05))
+        ent = msg.entity(
+            t, f"estimate/area{area}", cubes=cubes, texts=texts, metadata={"area": str(area), "kind": "estimate"}
+        )
+        self.writer.scene(time_s, [ent])
+
+    def on_plan(self, time_s: float, waypoints_xy: Sequence[Sequence[float]]) -> None:
+        """A planned base path (world x, y waypoints, m) as a line on ``/scene`` (id ``plan/<n>``)."""
+        self._flush()
+        points = [(float(p[0]), float(p[1]), 0.02) for p in waypoints_xy]
+        ent = msg.entity(
+            msg.ns_of(time_s),
+            f"plan/{self._plans}",
+            lines=[msg.line(points, _PLAN_RGBA, 0.03, msg.LINE_STRIP)],
+            metadata={"kind": "plan"},
+        )
+        self._plans += 1
+        self.writer.scene(time_s, [ent])
+
+    def finish(
+        self,
+        summary: Mapping[str, Any],
+        final_bricks: Sequence[Mapping[str, Any]] | None = None,
+        wall_clock_fields: Iterable[str] = WALL_CLOCK_FIELDS,
+    ) -> None:
+        """Write the final brick poses and ``/kpi``, then close the file.
+
+        Args:
+            summary: the run's summary (summary.json content).
+            final_bricks: ``EpisodeResult.final_bricks`` (``position``, ``orientation_xyzw``), if known.
+            wall_clock_fields: summary keys left out of the trace.
+        """
+        self._flush()
+        time_s = max(float(summary["mission_time_s"]), self.writer.last_time_ns / 1e9)
+        if final_bricks:
+            self._bricks(
+                msg.ns_of(time_s),
+                np.array([b["position"] for b in final_bricks], dtype=float),
+                np.array([b["orientation_xyzw"] for b in final_bricks], dtype=float),
+            )
+        self.writer.kpi(time_s, kpi_record(summary, wall_clock_fields))
+        self.close()
+
+    def close(self) -> None:
+        """Close the trace (also done by ``with``); a trace closed without :meth:`finish` has no ``/kpi``."""
+        if not self.writer.closed:
+            self._flush()
+        self.writer.close()
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # --- static scene -----------------------------------------------------------------------
+    def _write_map(self, map_spec: MapSpec, world: WorldSpec) -> None:
+        r = world.area_radius_m
+        areas = [msg.cylinder((x, y, 0.001), (2 * r, 2 * r, 0.002), _AREA_RGBA) for x, y in map_spec.areas_xy]
+        area_labels = [
+            msg.text((x, y, 0.3), f"area {k}", _LABEL_RGBA) for k, (x, y) in enumerate(map_spec.areas_xy, start=1)
+        ]
+        b = self.cfg.baskets
+        size = (b.inner_size_m + 2 * b.wall_thickness_m,) * 2 + (b.wall_height_m,)
+        baskets = [msg.cube((x, y, size[2] / 2), (0, 0, 0, 1), size, _BASKET_RGBA) for x, y in map_spec.baskets_xy]
+        basket_labels = [
+            msg.text((x, y, 0.35), f"basket {c}: {brick(c).name}", _LABEL_RGBA, 0.08)
+            for c, (x, y) in enumerate(map_spec.baskets_xy)
+        ]
+        nodes = map_spec.nodes_xy
+        edge_points = [(*nodes[n], 0.005) for edge in map_spec.edges for n in edge]
+        entities = [
+            msg.entity(0, "map/areas", cylinders=areas, texts=area_labels, metadata={"kind": "map"}),
+            msg.entity(0, "map/baskets", cubes=baskets, texts=basket_labels, metadata={"kind": "map"}),
+            msg.entity(
+                0,
+                "map/graph",
+                lines=[msg.line(edge_points, _EDGE_RGBA, 0.015, msg.LINE_LIST)],
+                spheres=[msg.sphere((*map_spec.start_xy, 0.05), 0.1, _LABEL_RGBA)],
+                metadata={"kind": "map"},
+            ),
+        ]
+        for i, b in enumerate(world.bricks):
+            spec = brick(b.brick_class)
+            box = msg.cube((0.0, 0.0, spec.height_m / 2), (0, 0, 0, 1), spec.size_m, b.colour_rgba)
+            entities.append(
+                msg.entity(
+                    0,
+                    f"brick/{i}",
+                    brick_frame(i),
+                    frame_locked=True,
+                    cubes=[box],
+                    metadata={"kind": "brick", "class": str(b.brick_class), "name": spec.name},
+                )
+            )
+        self.writer.scene(0.0, entities)
