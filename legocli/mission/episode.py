@@ -45,7 +45,6 @@ class Episode:
         self.seed = seed
         self.rng = child_rng(seed, EPISODE_STREAM)
         self.result = EpisodeResult(assignment=cfg.mission.assignment, seed=seed)
-        self.looks: list[tuple[int, float, LookResult]] = []
 
     def event(self, kind: str, message: str, area: int | None = None) -> None:
         """Record a mission event at the current simulated time."""
