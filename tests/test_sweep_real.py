@@ -6,9 +6,8 @@ import importlib.util
 import pytest
 from sweep_helpers import fake_spec
 
-from legocli.config import Config
 from legocli.mission.outputs import WALL_CLOCK_FIELDS
-from legocli.mission.runner import default_map
+from legocli.mission.runner import default_map, make_config
 from legocli.sweep.aggregate import deterministic_part
 from legocli.sweep.core import run_sweep, sweep_document
 from legocli.sweep.episode import run_seed
@@ -21,7 +20,7 @@ MACHINE_FIELDS = ("command", *WALL_CLOCK_FIELDS)
 
 
 def _spec(out_dir, resume=False):
-    spec = fake_spec(out_dir, seeds=SEEDS, timeout_s=300.0, config=Config(), resume=resume)
+    spec = fake_spec(out_dir, seeds=SEEDS, timeout_s=300.0, config=make_config(1), resume=resume)
     return dataclasses.replace(spec, map_label=str(default_map(1)))
 
 
@@ -42,6 +41,7 @@ def local_results(tmp_path_factory):
         assert sorted(p.name for p in (out / f"seed-{seed}").iterdir()) == [
             "OUTPUT.txt",
             "summary.json",
+            "trace.mcap",
             "world.json",
         ]
     return out, aggregate, summaries
