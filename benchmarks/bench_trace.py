@@ -1,0 +1,48 @@
+"""Cost and size of the MCAP trace: one episode run with and without recording, same process.
+
+Usage: python benchmarks/bench_trace.py [--assignment 3] [--seed 0] [--repeats 3]
+
+Prints the trace size and the median wall time (episode plus writing its outputs) of both
+variants, and the overhead ratio (target: trace <= 10 MB, overhead <= 10 %).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from legocli.mission.runner import load_inputs, make_config, run_episode
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--assignment", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    cfg = make_config(args.assignment)
+    inputs = load_inputs(cfg, args.seed)
+    walls: dict[bool, list[float]] = {True: [], False: []}
+    size_mb = 0.0
+    for _ in range(args.repeats):
+        for traced in (True, False):
+            run_cfg = cfg.replace(trace=dataclasses.replace(cfg.trace, enabled=traced))
+            with tempfile.TemporaryDirectory() as tmp:
+                t = time.perf_counter()
+                summary = run_episode(run_cfg, inputs, Path(tmp), "bench")
+                walls[traced].append(time.perf_counter() - t)
+                if traced:
+                    size_mb = (Path(tmp) / "trace.mcap").stat().st_size / 1e6
+    on, off = statistics.median(walls[True]), statistics.median(walls[False])
+    print(f"assignment {args.assignment}, seed {args.seed}: mission {summary['mission_time_s']:.1f} s simulated")
+    print(f"trace size {size_mb:.2f} MB (target <= 10 MB)")
+    print(f"wall with trace {on:.3f} s, without {off:.3f} s (medians of {args.repeats})")
+    print(f"trace overhead {100 * (on / off - 1):.1f} % (target <= 10 %)")
+
+
+if __name__ == "__main__":
+    main()
