@@ -2,20 +2,29 @@
 
 Usage: python benchmarks/bench_episode_overhead.py [--seed 0] [--repeats 3]
 
-Runs the episode, then in the same process builds the same scene (same world, robot at the start,
-arm held by its motors) and calls only ``stepSimulation`` for the same number of physics steps.
-Prints medians over the repeats: episode wall time, bare stepping wall time, their ratio, and the
-real-time factor (simulated mission time / episode wall time). Both run on one core.
+Runs the episode (trace off: its cost is measured by bench_trace.py), then in the same process
+builds the same scene (same world, robot at the start, arm held by its motors) twice more:
+
+* bare: only ``stepSimulation`` for the same number of physics steps, the robot parked;
+* replayed: the same steps with the episode's recorded wheel commands re-applied at the control
+  rate, so the physics does the same driving (contacts rolling) without estimation, planning,
+  perception or cameras.
+
+Prints medians over the repeats: the three wall times, the ratios episode/bare and
+episode/replayed, and the real-time factor (simulated mission time / episode wall time). Pinned
+to one core.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import time
 
 from legocli.config import MAPS_DIR, Config
+from legocli.control.diffdrive import wheel_speeds
 from legocli.formats.mapfile import load_map
 from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.mission.episode import Episode
@@ -24,15 +33,34 @@ from legocli.mission.worldgen import generate_world
 from legocli.sim.scene import Scene
 
 
-def bare_stepping(cfg: Config, world, map_spec, steps: int) -> float:
-    """Wall time of ``steps`` bare physics steps of the episode's scene."""
+def bare_stepping(cfg: Config, world, map_spec, steps: int, commands=None) -> float:
+    """Wall time of ``steps`` physics steps of the episode's scene, optionally re-applying wheel commands."""
     with Scene(cfg, world.bricks) as scene:
         robot = scene.add_robot(*map_spec.start_xy, cfg.base.start_yaw_rad)
         robot.reset_arm(CARRY_Q_RAD, 0.085)
         scene.step(round(0.5 / cfg.sim.physics_dt_s))
+        n = cfg.sim.steps_per_control
+        b = cfg.base
         t = time.perf_counter()
-        scene.step(steps)
+        if commands is None:
+            scene.step(steps)
+        else:
+            for braked, (v, w) in commands:
+                if braked:
+                    robot.brake()
+                else:
+                    robot.set_wheel_speeds(*wheel_speeds(v, w, b.wheel_radius_m, b.wheel_separation_m))
+                scene.step(n)
         return time.perf_counter() - t
+
+
+class RecordedEpisode(Episode):
+    """The episode, keeping the wheel command of every control step."""
+
+    def _assignment1(self):
+        self.commands = []
+        self.loop.on_step.append(lambda loop: self.commands.append((loop._braked, loop.twist)))
+        super()._assignment1()
 
 
 def main() -> None:
@@ -43,22 +71,27 @@ def main() -> None:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
     cfg = make_config(1)
+    cfg = cfg.replace(trace=dataclasses.replace(cfg.trace, enabled=False))
     path = MAPS_DIR / "assignment1.txt"
     map_spec = load_map(path)
     world = generate_world(1, args.seed, map_spec, path.read_text(), cfg)
-    walls, bares, rtfs = [], [], []
+    walls, bares, replays, rtfs = [], [], [], []
     for _ in range(args.repeats):
-        result = Episode(cfg, map_spec, world, args.seed).run()
-        bare = bare_stepping(cfg, world, map_spec, result.mission_steps)
+        episode = RecordedEpisode(cfg, map_spec, world, args.seed)
+        result = episode.run()
         walls.append(result.wall_time_s)
-        bares.append(bare)
+        bares.append(bare_stepping(cfg, world, map_spec, result.mission_steps))
+        replays.append(bare_stepping(cfg, world, map_spec, result.mission_steps, episode.commands))
         rtfs.append(result.mission_time_s / result.wall_time_s)
     ratio = [w / b for w, b in zip(walls, bares, strict=True)]
+    ratio_replay = [w / b for w, b in zip(walls, replays, strict=True)]
     print(f"mission: {result.mission_time_s:.1f} s simulated, {result.mission_steps} physics steps")
-    print(f"episode wall time   median {statistics.median(walls):.3f} s")
-    print(f"bare stepping wall  median {statistics.median(bares):.3f} s")
-    print(f"ratio episode/bare  median {statistics.median(ratio):.2f}  (target <= 1.3)")
-    print(f"real-time factor    median {statistics.median(rtfs):.0f}  (target >= 100)")
+    print(f"episode wall time          median {statistics.median(walls):.3f} s")
+    print(f"bare stepping (parked)     median {statistics.median(bares):.3f} s")
+    print(f"replayed wheel commands    median {statistics.median(replays):.3f} s")
+    print(f"ratio episode/bare         median {statistics.median(ratio):.2f}  (target <= 1.3)")
+    print(f"ratio episode/replayed     median {statistics.median(ratio_replay):.2f}")
+    print(f"real-time factor           median {statistics.median(rtfs):.0f}  (target >= 100)")
 
 
 if __name__ == "__main__":
