@@ -11,6 +11,7 @@ from legocli.catalog import BRICKS, NUM_CLASSES, brick
 from legocli.config import CamerasConfig, VisionConfig
 from legocli.perception import CameraModel, Classification, classify_geometry, detect_bricks
 from legocli.perception.classify import expected_body_top_m
+from legocli.perception.match import HEIGHT_SIGMA_M
 
 MODEL = CameraModel.from_config(CamerasConfig().upper)
 
@@ -78,9 +79,36 @@ def test_a_footprint_of_no_class_is_not_plausible():
     assert sum(c.scores) == pytest.approx(1.0)
 
 
-def test_height_separates_z1_from_z2():
+def test_height_is_part_of_the_evidence():
     det = _detect(brick(7), 0.05, 0.05, 1.0, 0.5)  # X1_Y4_Z1
-    assert classify_geometry(det).class_index == 7
-    taller = dataclasses.replace(det, height_m=0.057)
-    # Same footprint, studs 19 mm higher: the Z2 class, even though the body profile says Z1.
-    assert classify_geometry(taller).scores[8] > classify_geometry(det).scores[8]
+    c = classify_geometry(det)
+    assert c.class_index == 7
+    taller = classify_geometry(dataclasses.replace(det, height_m=0.057))
+    # A top 19 mm higher than the brick's: its surface still says X1_Y4_Z1, which pays the height term.
+    assert taller.class_index == 7
+    assert taller.chi2 - c.chi2 == pytest.approx((0.019 / HEIGHT_SIGMA_M) ** 2, rel=0.05)
+
+
+def test_grasp_of_a_standing_brick():
+    b = brick(5)  # X1_Y3_Z2
+    det = _detect(b, -0.06, 0.04, 0.8, 2.0)
+    c = classify_geometry(det)
+    assert (c.pose, c.rest) == ("standing", "standing")
+    assert c.centre_xy_world_m == pytest.approx(det.xy_world_m, abs=1e-9)
+    # Close across the short side (the brick's x axis), at the top of the studs.
+    assert c.grasp_width_m == pytest.approx(b.size_x_m, abs=1e-4)
+    assert c.grasp_height_m == pytest.approx(b.height_m, abs=1e-4)
+    assert _yaw_error_deg(c.grasp_yaw_rad, det.yaw_rad + math.pi / 2, math.pi) < 1e-6
+    R = c.R_world_brick
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-9)
+    assert R[2, 2] == pytest.approx(1.0)
+
+
+def test_a_detection_without_samples_is_classified_as_standing_from_its_profiles():
+    b = brick(3)  # X1_Y2_Z2_CHAMFER
+    yaw = 0.7
+    det = dataclasses.replace(_detect(b, 0.03, -0.02, yaw, 1.0), samples=None)
+    c = classify_geometry(det)
+    assert c.class_index == 3 and c.pose == "standing" and c.plausible
+    assert _yaw_error_deg(c.brick_yaw_rad, yaw, c.yaw_period_rad) < 1.5
+    assert c.centre_xy_world_m == det.xy_world_m

@@ -1,19 +1,31 @@
-"""Classification of a standing brick from its measured geometry (report ch. 5.2).
+"""Classification of a brick in any resting pose from its measured geometry (report ch. 5.2).
 
 The 11 classes differ in quantised dimensions (footprint sides of 1-4 studs, height Z1 or Z2) and in
 the top's profile along the long axis: flat with studs, a planar chamfer or a concave fillet on one
-end, or fillets at both ends. Every class is a template from the catalogue (and the body profile the
-brick meshes are built from); a detection is scored against each one by a chi-square of its
-footprint, its height and its body-top profile, over every orientation the footprint allows (the
-two ends of the long axis; both axes of a square). The best orientation of the winning class also
-says which end of the brick is high, which grasping needs.
+end, or fillets at both ends. A brick may stand, lie on a long side face or lie upside down
+(assignment 3), so every class enters in each of its resting orientations as a top-view template
+(:mod:`legocli.perception.templates`). A detection is scored against each template laid on its
+measured box in every orientation the box allows (:mod:`legocli.perception.match`): a chi-square of
+the box, the top height and the surface. Rectangular templates (standing, flat upside down) are laid
+on the footprint fit of the detection, the others on bounding boxes of everything seen
+(:mod:`legocli.perception.hypotheses`); all but standing placements are then sharpened with the
+rays that hit and missed the brick (:mod:`legocli.perception.posefit`). The best
+placement of the winning class gives the pose, the brick's full orientation (which end of a sloped
+brick is high) and what a grasp needs: the centre of the brick's bounding box, the width across
+which to close and the height of the top.
 
-Only standing bricks are modelled. Lying or upside-down poses would enter as further templates
-(other footprints and profiles) in :func:`_hypotheses`; the scores stay a softmax over them.
+Two templates can explain the samples equally well; then the exact views of both are ray-cast
+(:mod:`legocli.perception.verify`) and compared with the measured depth pixel by pixel. This
+separates an upside-down X1_Y2_Z2 from an upside-down X1_Y2_Z2_TWINFILLET, whose flat bottoms are
+the same and which differ only in the side walls seen off the optical axis.
+
+A detection without samples (made by hand) is classified as a standing brick from its footprint,
+height and body-top profile alone, as before assignment 3.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cache
@@ -22,8 +34,12 @@ import numpy as np
 
 from legocli.assets.brick_mesh import top_profile_m
 from legocli.catalog import BRICKS, NUM_CLASSES, BrickClass
-from legocli.perception.footprint import wrap_half_turn
+from legocli.geometry.transforms import matrix_to_quat, quat_to_matrix
+from legocli.perception.footprint import Footprint, wrap_half_turn
+from legocli.perception.hypotheses import best_per_class
 from legocli.perception.localize import PROFILE_BIN_M, Detection, HeightProfile
+from legocli.perception.match import Placement
+from legocli.perception.verify import TIE_CHI2, refine_view, view_misfit
 
 SIZE_SIGMA_M = 0.005
 """Tolerance of a measured footprint side, metres (sides are 32 mm apart)."""
@@ -36,15 +52,18 @@ PROFILE_CORRELATION_M = 0.008
 PROFILE_END_MARGIN_M = 0.004
 """Bins this close to an end of the footprint are left out (outline pixels, lip walls)."""
 PLAUSIBLE_CHI2 = 20.0
-"""Largest misfit of a detection that is taken as one whole standing brick of its class."""
+"""Largest misfit of a detection that is taken as one whole brick of its class."""
 HUBER_K = 2.5
 """Residuals (in sigmas) beyond which a profile bin's loss grows linearly, not quadratically."""
 MIN_BIN_POINTS = 3
 
 
+_NAN2 = (math.nan, math.nan)
+
+
 @dataclass(frozen=True)
 class Classification:
-    """The class of a detection and the orientation of the brick.
+    """The class of a detection, the pose of the brick and what a grasp needs.
 
     Attributes:
         class_index: catalogue index 0-10 of the best class.
@@ -55,9 +74,22 @@ class Classification:
         slope_direction_sign: +1 if the slope goes down towards the end at
             ``(cos axis_yaw_rad, sin axis_yaw_rad)`` (that end is the low lip; the studs are at the
             other end), -1 for the opposite end, 0 for classes without a single slope direction.
-        chi2: misfit of the best class (footprint, height and profile), dimensionless; small
-            (< ~10) for a standing brick seen whole.
-        pose: ``"standing"`` (the only pose modelled so far).
+        chi2: misfit of the best class (box, height and surface), dimensionless; small (< ~10)
+            for a brick seen whole.
+        pose: ``"standing"``, ``"lying"`` or ``"upside_down"`` (see
+            :func:`legocli.perception.templates.pose_of_rotation`).
+        rest: the resting orientation, one of :data:`legocli.perception.templates.RESTS`
+            (``lying_px``: lying on the brick's +x face, ``lying_mx`` on its -x face).
+        centre_xy_world_m: centre of the brick's catalogue bounding box, projected on the floor,
+            world metres.
+        grasp_yaw_rad: world direction along which the gripper's fingers close, in
+            [-pi/2, pi/2): across the short side of the brick's box seen from above.
+        grasp_width_m: the brick's extent along ``grasp_yaw_rad``, metres (at most 0.063 m, within
+            the 85 mm gripper for every class and pose).
+        grasp_height_m: height of the brick's top above the floor, metres (catalogue value of the
+            class in its pose).
+        quat_world_brick_xyzw: orientation of the catalogue brick frame in the world, xyzw; for
+            symmetric classes one of the equivalent orientations.
     """
 
     class_index: int
@@ -67,11 +99,22 @@ class Classification:
     slope_direction_sign: int
     chi2: float
     pose: str = "standing"
+    rest: str = "standing"
+    centre_xy_world_m: tuple[float, float] = _NAN2
+    grasp_yaw_rad: float = math.nan
+    grasp_width_m: float = math.nan
+    grasp_height_m: float = math.nan
+    quat_world_brick_xyzw: tuple[float, float, float, float] = (math.nan,) * 4
 
     @property
     def plausible(self) -> bool:
-        """False when even the best class fits badly: merged bricks, a cut-off or lying brick."""
+        """False when even the best class fits badly: merged bricks, a cut-off brick."""
         return self.chi2 <= PLAUSIBLE_CHI2
+
+    @property
+    def R_world_brick(self) -> np.ndarray:
+        """3x3 orientation of the brick frame in the world (NaN when not estimated)."""
+        return quat_to_matrix(self.quat_world_brick_xyzw)
 
     @property
     def brick(self) -> BrickClass:
@@ -83,14 +126,15 @@ class Classification:
         """Yaw of the catalogue brick frame in the world, radians in [-pi, pi).
 
         The brick frame's y axis points from the stud end to the slope's lip; for classes with a
-        symmetry this is one of the equivalent yaws (see :attr:`yaw_period_rad`).
+        symmetry this is one of the equivalent yaws (see :attr:`yaw_period_rad`). It describes a
+        standing brick; for the other poses use :attr:`quat_world_brick_xyzw`.
         """
         y_axis = self.axis_yaw_rad + (math.pi if self.slope_direction_sign < 0 else 0.0)
         return (y_axis - math.pi / 2 + math.pi) % (2 * math.pi) - math.pi
 
     @property
     def yaw_period_rad(self) -> float:
-        """Smallest rotation about z that maps the brick onto itself: 2 pi, pi or pi/2."""
+        """Smallest rotation about z that maps a standing brick onto itself: 2 pi, pi or pi/2."""
         b = self.brick
         if b.slope in ("chamfer", "fillet"):
             return 2 * math.pi
@@ -160,26 +204,21 @@ def _hypotheses(b: BrickClass, det: Detection) -> list[_Hypothesis]:
     return out
 
 
-def classify_geometry(detection: Detection) -> Classification:
-    """Class of a standing brick from its footprint, height and top profile.
-
-    Args:
-        detection: a brick measured by :func:`legocli.perception.localize.detect_bricks`.
-
-    Returns:
-        The classification; ``scores`` is a softmax of ``-chi2 / 2`` over the classes, each class
-        taking its best orientation.
-    """
-    best = [min(_hypotheses(b, detection), key=lambda h: h.chi2) for b in BRICKS]
-    chi2 = np.array([h.chi2 for h in best])
+def _scores(chi2: np.ndarray) -> np.ndarray:
+    """Softmax of ``-chi2 / 2`` over the classes (uniform when no class is finite)."""
     finite = np.isfinite(chi2)
     if not finite.any():
-        scores = np.full(NUM_CLASSES, 1.0 / NUM_CLASSES)
-    else:
-        logit = np.where(finite, -0.5 * (chi2 - chi2[finite].min()), -np.inf)
-        weights = np.exp(logit)
-        scores = weights / weights.sum()
-    k = int(np.argmax(scores)) if finite.any() else int(np.argmin(chi2))
+        return np.full(NUM_CLASSES, 1.0 / NUM_CLASSES)
+    weights = np.exp(np.where(finite, -0.5 * (chi2 - chi2[finite].min()), -np.inf))
+    return weights / weights.sum()
+
+
+def _classify_standing(detection: Detection) -> Classification:
+    """Class of a standing brick from its footprint, height and top profile (no samples needed)."""
+    best = [min(_hypotheses(b, detection), key=lambda h: h.chi2) for b in BRICKS]
+    chi2 = np.array([h.chi2 for h in best])
+    scores = _scores(chi2)
+    k = int(np.argmax(scores)) if np.isfinite(chi2).any() else int(np.argmin(chi2))
     axis_yaw_rad, sign = best[k].axis_and_sign()
     if BRICKS[k].slope not in ("chamfer", "fillet"):
         sign = 0
@@ -190,4 +229,82 @@ def classify_geometry(detection: Detection) -> Classification:
         axis_yaw_rad=axis_yaw_rad,
         slope_direction_sign=int(sign),
         chi2=float(chi2[k]),
+        centre_xy_world_m=detection.xy_world_m,
+    )
+
+
+def _settle_ties(best: list[tuple[float, Placement]], detection: Detection) -> list[tuple[float, Placement]]:
+    """Add the ray-cast view misfit to classes that tie with the best one (see module docstring).
+
+    Each tied class's placement is refined on its view; as the search can stall on the misfit's
+    plateaus, it is also started from the other tied classes' refined placements (tied templates
+    share their box), and the best result is kept. The tied classes keep these placements, a
+    fraction of a pixel sharp.
+    """
+    lowest = min(chi2 for chi2, _ in best)
+    tied = [i for i, (chi2, _) in enumerate(best) if chi2 <= lowest + TIE_CHI2]
+    if len(tied) < 2:
+        return best
+    samples = detection.samples
+    refined = [refine_view(best[i][1], samples) for i in tied]
+    settled = []
+    for i, own in zip(tied, refined, strict=True):
+        template = best[i][1].template
+        others = [dataclasses.replace(placement, template=template) for _, placement in refined]
+        start = min(others, key=lambda p: view_misfit(p, samples))
+        settled.append(min(own, refine_view(start, samples), key=lambda r: r[0]))
+    lowest_misfit = min(misfit for misfit, _ in settled)
+    out = list(best)
+    for i, (misfit, placement) in zip(tied, settled, strict=True):
+        out[i] = (best[i][0] + misfit - lowest_misfit, placement)
+    return out
+
+
+def _axis_and_sign(placement: Placement) -> tuple[float, int]:
+    """Direction of the brick's y axis seen from above (modulo pi) and where +y points along it."""
+    y_axis = placement.R_world_brick()[:, 1]
+    axis = wrap_half_turn(math.atan2(y_axis[1], y_axis[0]))
+    along = y_axis[0] * math.cos(axis) + y_axis[1] * math.sin(axis)
+    return axis, (1 if along > 0 else -1)
+
+
+def classify_geometry(detection: Detection) -> Classification:
+    """Class and pose of a brick from its measured box, height and surface.
+
+    Args:
+        detection: a brick measured by :func:`legocli.perception.localize.detect_bricks`.
+
+    Returns:
+        The classification; ``scores`` is a softmax of ``-chi2 / 2`` over the classes, each class
+        taking its best resting orientation and placement.
+    """
+    if detection.samples is None:
+        return _classify_standing(detection)
+    footprint = Footprint(detection.xy_world_m, detection.yaw_rad, detection.size_short_m, detection.size_long_m)
+    best = best_per_class(footprint, detection.height_m, detection.samples)
+    best = _settle_ties(best, detection)
+    chi2 = np.full(NUM_CLASSES, math.inf)
+    for value, placement in best:
+        chi2[placement.template.brick.index] = value
+    scores = _scores(chi2)
+    k = int(np.argmin(chi2))
+    placement = next(p for _, p in best if p.template.brick.index == k)
+    template = placement.template
+    axis_yaw_rad, sign = _axis_and_sign(placement)
+    if template.brick.slope not in ("chamfer", "fillet"):
+        sign = 0
+    return Classification(
+        class_index=k,
+        confidence=float(scores[k]),
+        scores=tuple(float(s) for s in scores),
+        axis_yaw_rad=axis_yaw_rad,
+        slope_direction_sign=sign,
+        chi2=float(chi2[k]),
+        pose=template.pose,
+        rest=template.rest,
+        centre_xy_world_m=placement.brick_centre_xy_m(),
+        grasp_yaw_rad=wrap_half_turn(placement.yaw_rad + math.pi / 2),
+        grasp_width_m=template.size_short_m,
+        grasp_height_m=template.top_m,
+        quat_world_brick_xyzw=tuple(float(q) for q in matrix_to_quat(placement.R_world_brick())),
     )

@@ -258,3 +258,72 @@ def refine_with_misses(
         yaw += math.pi / 2
         sizes = sizes[::-1]
     return Footprint((float(centre[0]), float(centre[1])), wrap_half_turn(yaw), float(sizes[1]), float(sizes[0]))
+
+
+def bounding_box(xy_m: np.ndarray, spacing_m: float) -> Footprint:
+    """Oriented bounding box of points of any outline (a lying brick's studs and slopes included).
+
+    The box is OpenCV's minimum-area rectangle of the points; each side is put half a sample
+    spacing beyond the outermost point (the expected gap to the true edge).
+
+    Args:
+        xy_m: (N, 2) world xy, metres (N >= 3).
+        spacing_m: distance between neighbouring samples, metres.
+    """
+    xy = np.asarray(xy_m, dtype=np.float64)
+    if xy.ndim != 2 or xy.shape[1] != 2 or xy.shape[0] < 3:
+        raise ValueError(f"need (N >= 3, 2) points, got shape {xy.shape}")
+    origin = xy.mean(axis=0)
+    centred = xy - origin
+    theta = _initial_angle(centred)
+    c, s = math.cos(theta), math.sin(theta)
+    local = centred @ np.array([[c, -s], [s, c]])
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    centre_local = (lo + hi) / 2
+    sizes = hi - lo + spacing_m
+    centre = origin + centre_local[0] * np.array([c, s]) + centre_local[1] * np.array([-s, c])
+    if sizes[1] > sizes[0]:
+        theta += math.pi / 2
+        sizes = sizes[::-1]
+    return Footprint((float(centre[0]), float(centre[1])), wrap_half_turn(theta), float(sizes[1]), float(sizes[0]))
+
+
+def candidate_boxes(xy_m: np.ndarray, spacing_m: float, min_edge_m: float = 0.012) -> list[Footprint]:
+    """Bounding boxes of points along the minimum-area rectangle and every long edge of their hull.
+
+    A lying brick's outline has one long straight side (its bottom face) but may be almost as wide
+    as long, with studs and slopes on the other sides, so the minimum-area rectangle can be turned
+    several degrees off; a box along each long hull edge gives a template fit other starts.
+
+    Args:
+        xy_m: (N, 2) world xy, metres (N >= 3).
+        spacing_m: distance between neighbouring samples, metres.
+        min_edge_m: hull edges shorter than this give no box, metres.
+
+    Returns:
+        The boxes (the minimum-area one first), no two within 1 deg of the same direction modulo a
+        quarter turn.
+    """
+    xy = np.asarray(xy_m, dtype=np.float64)
+    origin = xy.mean(axis=0)
+    hull = cv2.convexHull((xy - origin).astype(np.float32)).reshape(-1, 2).astype(np.float64)
+    edges = np.roll(hull, -1, axis=0) - hull
+    angles = [_initial_angle(xy - origin)]
+    angles += [math.atan2(e[1], e[0]) for e in edges if math.hypot(e[0], e[1]) >= min_edge_m]
+    kept: list[float] = []
+    for a in angles:
+        if all(abs((a - b + math.pi / 4) % (math.pi / 2) - math.pi / 4) > math.radians(1.0) for b in kept):
+            kept.append(a)
+    boxes = []
+    for theta in kept:
+        c, s = math.cos(theta), math.sin(theta)
+        local = (xy - origin) @ np.array([[c, -s], [s, c]])
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        mid = (lo + hi) / 2
+        sizes = hi - lo + spacing_m
+        centre = origin + mid[0] * np.array([c, s]) + mid[1] * np.array([-s, c])
+        yaw = theta + (math.pi / 2 if sizes[1] > sizes[0] else 0.0)
+        boxes.append(
+            Footprint((float(centre[0]), float(centre[1])), wrap_half_turn(yaw), float(min(sizes)), float(max(sizes)))
+        )
+    return boxes

@@ -11,20 +11,28 @@ the centre is not biased. Heights are measured above the floor, whose height is 
 dark pixels (median), so the floor need not be exactly at z = 0.
 
 The profiles along the long and short axes of the footprint (low and high percentile of the height
-in short bins, from interior points only) carry what classification needs: the body's top (low
-percentile: between studs, on slopes) and the studs (high percentile).
+in short bins, from interior points only) describe a standing brick's top: the body (low
+percentile: between studs, on slopes) and the studs (high percentile). For bricks in any pose the
+detection also carries its samples (the points, the floor rays around the blob, the rays near its
+outline) for the template fits of :mod:`legocli.perception.classify`.
+
+A brick lying on its side is not a rectangle from above; before a non-rectangular blob is split as
+several touching bricks, it is checked against the lying and tipped templates, and kept whole if
+one of them explains it (:func:`legocli.perception.hypotheses.fits_a_free_form_template`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
 from legocli.config import VisionConfig
 from legocli.perception.camera import CameraModel
-from legocli.perception.footprint import Footprint, fit_footprint, refine_with_misses
+from legocli.perception.footprint import Footprint, bounding_box, fit_footprint, refine_with_misses
+from legocli.perception.hypotheses import fits_a_free_form_template
+from legocli.perception.match import BrickSamples
 from legocli.perception.segment import Blob, find_blobs, threshold
 
 PROFILE_BIN_M = 0.004
@@ -39,6 +47,8 @@ MAX_BRICK_HEIGHT_M = 0.1
 """Bright pixels higher than this above the floor are not bricks (the tallest is 0.057 m)."""
 MIN_BRICK_POINTS = 12
 """A blob with fewer points above the floor than this is not reported."""
+RAY_WINDOW_PX = 3
+"""Pixels on either side of a blob's outline kept for ray-cast comparisons (walls seen off-axis are ~1-2 px)."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +82,8 @@ class Detection:
     """One brick found in a top view.
 
     Attributes:
-        xy_world_m: centre of the footprint in the world, metres.
+        xy_world_m: centre of the footprint in the world, metres (the rectangle fit of the blob: a
+            standing brick's centre; for any pose use ``Classification.centre_xy_world_m``).
         yaw_rad: direction of the footprint's long side in the world, in [-pi/2, pi/2); arbitrary
             between the two sides of a square footprint.
         size_short_m: short side of the footprint, metres.
@@ -85,6 +96,11 @@ class Detection:
         polygon_vertices: vertices of the contour's polygon approximation (4 for a standing brick).
         floor_z_m: floor height used for the heights, metres in the world.
         touches_border: the blob reaches the image border, so the brick may be cut off.
+        silhouette: oriented bounding box of everything seen of the brick (for a lying brick,
+            studs and slopes included; for a standing one, about the footprint), or None for a
+            detection made by hand.
+        samples: the brick's points and the floor rays around it, for template fits in
+            :mod:`legocli.perception.classify`; None for a detection made by hand.
     """
 
     xy_world_m: tuple[float, float]
@@ -99,6 +115,8 @@ class Detection:
     polygon_vertices: int
     floor_z_m: float
     touches_border: bool
+    silhouette: Footprint | None = None
+    samples: BrickSamples | None = field(default=None, compare=False, repr=False)
 
 
 def estimate_floor_z(points_world: np.ndarray, floor_mask: np.ndarray, default_z_m: float = 0.0) -> float:
@@ -141,7 +159,8 @@ def _missed_floor_points(
     points are outside.
 
     Returns:
-        (M, 2) world xy, metres.
+        ``(xy, at_top)``: (M, 2) world xy, metres, and (M,) True for the points at the height of the
+        nearby top (the others are where the rays meet the floor).
     """
     kernel = np.ones((3, 3), np.uint8)
     # The filled outline, not the mask: a floor pixel seen through a crack of the mesh inside the
@@ -151,7 +170,7 @@ def _missed_floor_points(
     filled |= blob.mask.astype(np.uint8)
     ring = (cv2.dilate(filled, kernel) > 0) & (filled == 0) & floor
     if not ring.any():
-        return np.empty((0, 2))
+        return np.empty((0, 2)), np.empty(0, dtype=bool)
     # The lowest neighbouring top, not the highest: on a slope the wall next to a pixel may be
     # lower than its neighbours, and a height too low only weakens the constraint.
     blob_height = np.where(blob.mask & np.isfinite(height_m), height_m, np.inf).astype(np.float32)
@@ -162,7 +181,9 @@ def _missed_floor_points(
     at_floor = camera_model.points_at_height(u, v, np.full(u.shape, floor_z_m), T_world_camera)
     at_top = camera_model.points_at_height(u, v, floor_z_m + nearby_top_m[rows, cols], T_world_camera)
     xy = np.concatenate([at_floor[:, :2], at_top[:, :2]])
-    return xy[np.all(np.isfinite(xy), axis=1)]
+    at_top_mask = np.r_[np.zeros(len(at_floor), dtype=bool), np.ones(len(at_top), dtype=bool)]
+    finite = np.all(np.isfinite(xy), axis=1)
+    return xy[finite], at_top_mask[finite]
 
 
 def _pixel_centroid(contour: np.ndarray) -> tuple[float, float]:
@@ -176,7 +197,7 @@ def _pixel_centroid(contour: np.ndarray) -> tuple[float, float]:
     return float(cx + 0.5), float(cy + 0.5)
 
 
-def _measure(
+def _samples(
     blob: Blob,
     floor: np.ndarray,
     points_world: np.ndarray,
@@ -186,18 +207,39 @@ def _measure(
     T_world_camera: np.ndarray,
     vision_cfg: VisionConfig,
     floor_z_m: float,
-) -> Detection | None:
+) -> BrickSamples | None:
+    """The blob's points above the floor and the floor rays around it; None if too few points."""
     keep = blob.mask & (height_m > vision_cfg.min_height_above_ground_m) & np.isfinite(height_m)
     if np.count_nonzero(keep) < MIN_BRICK_POINTS:
         return None
-    xyz = points_world[keep]
-    h = height_m[keep]
     spacing_m = camera_model.ground_spacing_m(float(np.median(depth_m[keep])))
-    footprint: Footprint = fit_footprint(xyz[:, :2], spacing_m)
-    missed_xy = _missed_floor_points(blob, floor, height_m, camera_model, T_world_camera, floor_z_m)
-    if missed_xy.shape[0] > 0:
-        footprint = refine_with_misses(footprint, xyz[:, :2], missed_xy, spacing_m)
-    local = footprint.to_local(xyz[:, :2])
+    missed_xy, missed_at_top = _missed_floor_points(blob, floor, height_m, camera_model, T_world_camera, floor_z_m)
+    size = 2 * RAY_WINDOW_PX + 1
+    square = np.ones((size, size), np.uint8)
+    mask_u8 = blob.mask.astype(np.uint8)
+    window = (cv2.dilate(mask_u8, square) > 0) & ~(cv2.erode(mask_u8, square) > 0)
+    window &= (blob.mask | floor) & np.isfinite(height_m)
+    rows, cols = np.nonzero(window)
+    rays = camera_model.pixel_to_ray(cols + 0.5, rows + 0.5) @ T_world_camera[:3, :3].T
+    return BrickSamples(
+        xy_m=points_world[keep][:, :2],
+        height_m=height_m[keep],
+        missed_xy_m=missed_xy,
+        missed_at_top=missed_at_top,
+        spacing_m=spacing_m,
+        floor_z_m=floor_z_m,
+        ray_origin_m=np.array(T_world_camera[:3, 3], dtype=np.float64),
+        ray_directions=rays,
+        ray_height_m=np.where(blob.mask[rows, cols], height_m[rows, cols], 0.0),
+    )
+
+
+def _measure(blob: Blob, samples: BrickSamples, floor_z_m: float) -> Detection:
+    xy, h, spacing_m = samples.xy_m, samples.height_m, samples.spacing_m
+    footprint: Footprint = fit_footprint(xy, spacing_m)
+    if samples.missed_xy_m.shape[0] > 0:
+        footprint = refine_with_misses(footprint, xy, samples.missed_xy_m, spacing_m)
+    local = footprint.to_local(xy)
     half_long, half_short = footprint.size_long_m / 2, footprint.size_short_m / 2
     inner_long = np.abs(local[:, 1]) < max(half_short - PROFILE_INSET_M, spacing_m)
     inner_short = np.abs(local[:, 0]) < max(half_long - PROFILE_INSET_M, spacing_m)
@@ -218,6 +260,8 @@ def _measure(
         touches_border=bool(
             blob.mask[0].any() or blob.mask[-1].any() or blob.mask[:, 0].any() or blob.mask[:, -1].any()
         ),
+        silhouette=bounding_box(xy, spacing_m),
+        samples=samples,
     )
 
 
@@ -250,9 +294,17 @@ def detect_bricks(
     # Depth also marks a brick face too dark for the threshold; anything far above the tallest
     # brick (the arm reaching into the view) is not a brick.
     candidate = (bright | raised) & ~(height > MAX_BRICK_HEIGHT_M)
+
+    def samples_of(blob: Blob) -> BrickSamples | None:
+        return _samples(blob, floor, points, height, depth, camera_model, T_world_camera, vision_cfg, floor_z)
+
+    def is_one_brick(blob: Blob) -> bool:
+        samples = samples_of(blob)
+        return samples is not None and fits_a_free_form_template(samples)
+
     detections = []
-    for blob in find_blobs(candidate, vision_cfg.min_blob_area_px):
-        det = _measure(blob, floor, points, height, depth, camera_model, T_world_camera, vision_cfg, floor_z)
-        if det is not None:
-            detections.append(det)
+    for blob in find_blobs(candidate, vision_cfg.min_blob_area_px, is_one_brick):
+        samples = samples_of(blob)
+        if samples is not None:
+            detections.append(_measure(blob, samples, floor_z))
     return detections

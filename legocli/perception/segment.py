@@ -8,10 +8,15 @@ lines through its concave corners (see :func:`split_blob`). Bricks side by side 
 with a gap narrower than the floor strip one pixel covers (~6 mm at the edge of the view, where a
 side face hides part of the gap), stay one blob; the classifier then finds no class that fits them
 (``Classification.plausible``).
+
+A brick lying on its side is not a rectangle from above (its studs stick out of one side, a slope
+cuts a corner), so the caller can pass a test that recognises such a blob as one brick; a blob
+that passes it is never split.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -161,12 +166,14 @@ def split_blob(mask: np.ndarray, min_area_px: int = 20, depth: int = 0) -> list[
     return out
 
 
-def find_blobs(bright: np.ndarray, min_area_px: int) -> list[Blob]:
+def find_blobs(bright: np.ndarray, min_area_px: int, is_one_brick: Callable[[Blob], bool] | None = None) -> list[Blob]:
     """Blobs of a bright-pixel mask, splitting those that look like several bricks.
 
     Args:
         bright: (H, W) bool mask of bright pixels.
         min_area_px: blobs smaller than this (pixels) are ignored as noise.
+        is_one_brick: asked about every blob that is not a rectangle before it is split; True
+            keeps it whole (e.g. it fits a lying brick).
 
     Returns:
         Blobs sorted by the row, then column, of their first pixel (deterministic order).
@@ -180,8 +187,9 @@ def find_blobs(bright: np.ndarray, min_area_px: int) -> list[Blob]:
         filled = np.zeros_like(mask_u8)
         cv2.drawContours(filled, [contour], -1, 1, thickness=cv2.FILLED)
         mask = (filled > 0) & bright
-        if rectangularity(contour) >= _RECTANGULARITY_MIN:
-            blobs.append(Blob(mask, contour))
+        whole = Blob(mask, contour)
+        if rectangularity(contour) >= _RECTANGULARITY_MIN or (is_one_brick is not None and is_one_brick(whole)):
+            blobs.append(whole)
             continue
         for part in split_blob(mask, min_area_px):
             if np.count_nonzero(part) >= min_area_px:

@@ -1,0 +1,159 @@
+"""How well a template, placed in the world, explains the samples of one detection.
+
+A placement puts a :class:`~legocli.perception.templates.Template` on the floor at a world
+position and yaw. Its misfit is a chi-square of
+
+* the silhouette box (long and short side) and the top height against the measured ones, and
+* the surface: every measured point's height against the template's height bounds at its xy
+  (:class:`~legocli.perception.templates.HeightMap`: the lowest and highest top within 1.5 mm, so a
+  point on a wall or a millimetre off fits), and every floor ray that just missed the brick
+  against the template's lowest height there (it must be floor).
+
+Points are counted with the weight of the area they sample over a correlation area, so the
+surface term is a number of independent pieces of evidence, comparable between templates and with
+the size terms. A Huber loss keeps a few stray points (a neighbour's, an outline pixel) from
+outvoting the rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from legocli.perception.templates import CELL_M, Template
+
+SIZE_SIGMA_M = 0.005
+"""Tolerance of a measured silhouette side, metres."""
+HEIGHT_SIGMA_M = 0.005
+"""Tolerance of the measured top height, metres."""
+SURFACE_SIGMA_M = 0.004
+"""Tolerance of a point's height outside the template's bounds, metres."""
+CORRELATION_AREA_M2 = 0.008**2
+"""Area over which neighbouring points are not independent evidence, square metres."""
+HUBER_K = 2.5
+"""Residuals (in sigmas) beyond which a point's loss grows linearly, not quadratically."""
+
+
+@dataclass(frozen=True, eq=False)
+class BrickSamples:
+    """What a detection saw of one brick, for template fits.
+
+    Attributes:
+        xy_m: (N, 2) world xy of the brick's points (top and visible side faces), metres.
+        height_m: (N,) their heights above the floor, metres.
+        missed_xy_m: (M, 2) world xy known to lie outside the brick (floor rays that just missed
+            it, where they meet the floor and the height of its nearby top), metres.
+        missed_at_top: (M,) True for the points of ``missed_xy_m`` at the nearby top's height;
+            the others, where the rays meet the floor, are outside only if the brick's walls
+            reach the floor (not under an upside-down brick's overhanging bottom).
+        spacing_m: pixel size on the brick, metres.
+        floor_z_m: height of the floor in the world, metres.
+        ray_origin_m: (3,) camera centre in the world, metres.
+        ray_directions: (K, 3) world directions of the rays of the pixels near the blob's outline
+            (a few pixels of brick and of floor), scaled so that the depth is the ray parameter.
+        ray_height_m: (K,) measured height above the floor where each ray met the scene, metres.
+    """
+
+    xy_m: np.ndarray = field(repr=False)
+    height_m: np.ndarray = field(repr=False)
+    missed_xy_m: np.ndarray = field(repr=False)
+    missed_at_top: np.ndarray = field(repr=False)
+    spacing_m: float
+    floor_z_m: float
+    ray_origin_m: np.ndarray = field(repr=False)
+    ray_directions: np.ndarray = field(repr=False)
+    ray_height_m: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A template on the floor: its frame's origin at ``centre_xy_m``, its u axis at ``yaw_rad``.
+
+    Attributes:
+        template: the class and resting orientation.
+        centre_xy_m: world xy of the template frame's origin (the silhouette box centre), metres.
+        yaw_rad: world direction of the template's u axis (the box's long side), radians.
+    """
+
+    template: Template
+    centre_xy_m: tuple[float, float]
+    yaw_rad: float
+
+    def to_local(self, xy_m: np.ndarray) -> np.ndarray:
+        """World xy (N, 2) to template-frame (u, v) (N, 2), metres."""
+        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        d = np.asarray(xy_m, dtype=np.float64) - np.asarray(self.centre_xy_m)
+        return np.stack([d[:, 0] * c + d[:, 1] * s, -d[:, 0] * s + d[:, 1] * c], axis=-1)
+
+    def to_world(self, uv_m: tuple[float, float]) -> tuple[float, float]:
+        """Template-frame (u, v) to world xy, metres."""
+        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        return (
+            float(self.centre_xy_m[0] + c * uv_m[0] - s * uv_m[1]),
+            float(self.centre_xy_m[1] + s * uv_m[0] + c * uv_m[1]),
+        )
+
+    def R_world_brick(self) -> np.ndarray:
+        """3x3 orientation of the brick frame in the world."""
+        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ self.template.R_frame_brick
+
+    def brick_centre_xy_m(self) -> tuple[float, float]:
+        """World xy of the centre of the brick's catalogue bounding box, metres."""
+        return self.to_world(self.template.centre_uv_m)
+
+
+def huber(residual: np.ndarray) -> np.ndarray:
+    """Huber loss of residuals in sigmas: quadratic up to :data:`HUBER_K`, linear beyond."""
+    return np.where(residual < HUBER_K, residual**2, 2.0 * HUBER_K * residual - HUBER_K**2)
+
+
+def _height_bounds(placement: Placement, xy_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The placed template's lowest and highest plausible heights at world points (0 off its grid)."""
+    heights = placement.template.heights
+    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    dx = xy_m[:, 0] - placement.centre_xy_m[0]
+    dy = xy_m[:, 1] - placement.centre_xy_m[1]
+    n_u, n_v = heights.top_m.shape
+    iu = np.rint((dx * c + dy * s - heights.origin_uv_m[0]) / CELL_M).astype(np.int64)
+    iv = np.rint((-dx * s + dy * c - heights.origin_uv_m[1]) / CELL_M).astype(np.int64)
+    on = (iu >= 0) & (iu < n_u) & (iv >= 0) & (iv < n_v)
+    flat = np.where(on, iu * n_v + iv, 0)
+    return np.where(on, heights.low_m.ravel()[flat], 0.0), np.where(on, heights.high_m.ravel()[flat], 0.0)
+
+
+def surface_chi2(placement: Placement, samples: BrickSamples) -> float:
+    """Misfit of the measured points and floor rays to a placed template's surface, dimensionless."""
+    low, high = _height_bounds(placement, samples.xy_m)
+    residual = np.maximum(np.maximum(low - samples.height_m, samples.height_m - high), 0.0)
+    loss = float(huber(residual / SURFACE_SIGMA_M).sum())
+    if samples.missed_xy_m.shape[0]:
+        floor_low, _ = _height_bounds(placement, samples.missed_xy_m)
+        loss += float(huber(floor_low / SURFACE_SIGMA_M).sum())
+    return loss * samples.spacing_m**2 / CORRELATION_AREA_M2
+
+
+def shape_chi2(template: Template, size_long_m: float, size_short_m: float, height_m: float) -> float:
+    """Misfit of a measured silhouette box and top height to a template's, dimensionless."""
+    return (
+        ((size_long_m - template.size_long_m) / SIZE_SIGMA_M) ** 2
+        + ((size_short_m - template.size_short_m) / SIZE_SIGMA_M) ** 2
+        + ((height_m - template.top_m) / HEIGHT_SIGMA_M) ** 2
+    )
+
+
+def placement_chi2(
+    placement: Placement, size_u_m: float, size_v_m: float, height_m: float, samples: BrickSamples
+) -> float:
+    """Misfit of a placement: box sides and top height (:func:`shape_chi2`) plus :func:`surface_chi2`.
+
+    Args:
+        placement: the template on the floor.
+        size_u_m: measured box side facing the template's u sides, metres.
+        size_v_m: measured box side facing its v sides, metres.
+        height_m: measured top height above the floor, metres.
+        samples: the detection's points and floor rays.
+    """
+    return shape_chi2(placement.template, size_u_m, size_v_m, height_m) + surface_chi2(placement, samples)

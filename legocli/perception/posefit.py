@@ -1,0 +1,167 @@
+"""Sharpening a template's placement with the rays that hit and missed the brick.
+
+The idea of :func:`legocli.perception.footprint.refine_with_misses`, for a box of known size whose
+sides the silhouette touches only in places: a lying brick's stud side is touched only by the
+studs, a sloped brick's lip end by a few millimetres of lip. Along each side, within the stretches
+where the template's silhouette reaches it (:attr:`Template.spans_m`, shortened by two pixels at a
+box corner, which may see the neighbouring side), the brick's samples bound the side from inside
+and the floor rays from outside. With the catalogue size, opposite sides also bound each other.
+Over a fine grid of small rotations, the rotations that keep every bound are an interval; its
+middle is taken, and the box is put in the middle of what its sides allow. Under an upside-down
+brick's overhang a floor ray can pass inside the silhouette, so there only the rays' points at the
+height of the brick's nearby top count as outside.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from legocli.perception.match import BrickSamples, Placement
+
+SEARCH_RAD = math.radians(6.0)
+"""Half-width of the rotation search: the minimum-area box of a lying brick is within ~4 deg."""
+COARSE_STEP_RAD = math.radians(0.5)
+"""Step of the first, coarse rotation grid."""
+SEARCH_STEP_RAD = math.radians(0.02)
+"""Step of the fine rotation grid around the coarse grid's feasible rotations."""
+MAX_SEARCHES = 3
+"""Searches at most, each from where the previous one ended."""
+STILL_M = 0.0001
+STILL_RAD = math.radians(0.05)
+"""A search that moves the placement less than these is not repeated."""
+CORNER_PITCHES = 2.0
+"""Span ends this close (in pixel spacings) to a box corner are skipped: they see the neighbouring side."""
+NEAR_PITCHES = 4.0
+"""Points farther inside the box than this (in pixel spacings) do not bear on a side."""
+
+
+def _side_points(local: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float):
+    """Points of ``local`` within the side's spans and near the side.
+
+    Span ends at a corner of the box are trimmed by :data:`CORNER_PITCHES` pixels, ends inside
+    the side (where the outline leaves it) by one.
+    """
+    other = local[:, 1 - axis]
+    corner = half[1 - axis] - 1e-4
+    within = np.zeros(local.shape[0], dtype=bool)
+    for lo, hi in spans:
+        lo_trim = CORNER_PITCHES * spacing_m if lo <= -corner else spacing_m
+        hi_trim = CORNER_PITCHES * spacing_m if hi >= corner else spacing_m
+        if hi - hi_trim > lo + lo_trim:
+            within |= (other > lo + lo_trim) & (other < hi - hi_trim)
+    return local[within & (sign * local[:, axis] > half[axis] - NEAR_PITCHES * spacing_m)]
+
+
+def _outward(points: np.ndarray, axis: int, sign: float, cos_d: np.ndarray, sin_d: np.ndarray) -> np.ndarray:
+    """Outward coordinate (rotations x points) of points in the frame turned by each rotation."""
+    if axis == 0:
+        return sign * (points[None, :, 0] * cos_d + points[None, :, 1] * sin_d)
+    return sign * (-points[None, :, 0] * sin_d + points[None, :, 1] * cos_d)
+
+
+def fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
+    """Refine a placement's centre and yaw so the template's box fits between hits and misses.
+
+    Which samples bear on which side depends on the placement, so the search starts again from
+    where it ended (also when the first yaw was more than :data:`SEARCH_RAD` off) until it stops
+    moving, up to :data:`MAX_SEARCHES` times.
+
+    Args:
+        placement: a first placement, yaw within a few degrees of the truth.
+        samples: the detection's points and floor rays.
+
+    Returns:
+        The refined placement, or ``placement`` unchanged when fewer than two sides have samples
+        on both sides of them.
+    """
+    for _ in range(MAX_SEARCHES):
+        refined = _fit_once(placement, samples)
+        moved_m = math.dist(refined.centre_xy_m, placement.centre_xy_m)
+        turned_rad = abs(refined.yaw_rad - placement.yaw_rad)
+        placement = refined
+        if moved_m < STILL_M and turned_rad < STILL_RAD:
+            break
+    return placement
+
+
+def _bounds(sides, deltas: np.ndarray) -> dict:
+    """Per side, the outermost inside and innermost outside coordinate at each rotation."""
+    cos_d, sin_d = np.cos(deltas)[:, None], np.sin(deltas)[:, None]
+    return {
+        key: (
+            _outward(pin, key[0], key[1], cos_d, sin_d).max(axis=1),
+            _outward(pout, key[0], key[1], cos_d, sin_d).min(axis=1),
+        )
+        for key, (pin, pout) in sides.items()
+    }
+
+
+def _worst_slack(bounds: dict, half: np.ndarray) -> np.ndarray:
+    """Smallest slack of all bounds at each rotation (negative where some bound is broken).
+
+    A side lies between its samples; for an axis seen on both sides, the known size lies between
+    the two sides' bounds.
+    """
+    slacks = [high - low for low, high in bounds.values()]
+    for axis in (0, 1):
+        if (axis, 1.0) in bounds and (axis, -1.0) in bounds:
+            (lo_p, hi_p), (lo_m, hi_m) = bounds[(axis, 1.0)], bounds[(axis, -1.0)]
+            slacks += [hi_p + hi_m - 2 * half[axis], 2 * half[axis] - lo_p - lo_m]
+    return np.min(slacks, axis=0)
+
+
+def _choose(worst: np.ndarray) -> tuple[int, int, int]:
+    """Index of the middle of the feasible rotations (or of the least broken one), and the feasible range."""
+    feasible = np.nonzero(worst >= 0.0)[0]
+    if feasible.size:
+        return int(round(np.mean(feasible))), int(feasible[0]), int(feasible[-1])
+    k = int(np.argmax(worst))
+    return k, k, k
+
+
+def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
+    """One search of :func:`fit_placement` within :data:`SEARCH_RAD` of the placement's yaw.
+
+    The rotations are searched on a coarse grid, then on a fine one over the coarse grid's feasible
+    rotations and a coarse step around them.
+    """
+    template = placement.template
+    half = np.array([template.size_long_m, template.size_short_m]) / 2
+    inside = placement.to_local(samples.xy_m)
+    missed = samples.missed_xy_m if template.walls_reach_floor else samples.missed_xy_m[samples.missed_at_top]
+    outside = placement.to_local(missed) if missed.shape[0] else np.empty((0, 2))
+    sides = {}
+    for (axis, sign), spans in template.spans_m.items():
+        pin = _side_points(inside, half, axis, sign, spans, samples.spacing_m)
+        pout = _side_points(outside, half, axis, sign, spans, samples.spacing_m)
+        if pin.shape[0] and pout.shape[0]:
+            sides[(axis, sign)] = (pin, pout)
+    if len(sides) < 2:
+        return placement
+    coarse = np.arange(-SEARCH_RAD, SEARCH_RAD + COARSE_STEP_RAD / 2, COARSE_STEP_RAD)
+    _, first, last = _choose(_worst_slack(_bounds(sides, coarse), half))
+    deltas = np.arange(coarse[first] - COARSE_STEP_RAD, coarse[last] + COARSE_STEP_RAD * 1.001, SEARCH_STEP_RAD)
+    bounds = _bounds(sides, deltas)
+    k, _, _ = _choose(_worst_slack(bounds, half))
+    centre = np.zeros(2)
+    for axis in (0, 1):
+        plus, minus = bounds.get((axis, 1.0)), bounds.get((axis, -1.0))
+        if plus is not None and minus is not None:
+            # The + side's edge e lies in its own bounds and, through the known size, in the - side's.
+            lo = max(plus[0][k], 2 * half[axis] - minus[1][k])
+            hi = min(plus[1][k], 2 * half[axis] - minus[0][k])
+            centre[axis] = (lo + hi) / 2 - half[axis]
+        elif plus is not None:
+            centre[axis] = (plus[0][k] + plus[1][k]) / 2 - half[axis]
+        elif minus is not None:
+            centre[axis] = half[axis] - (minus[0][k] + minus[1][k]) / 2
+        else:
+            # No side of this axis is seen (a lying slope's lip is too short): the samples' extent.
+            c, s = np.cos(deltas[k : k + 1])[:, None], np.sin(deltas[k : k + 1])[:, None]
+            extent = [_outward(inside, axis, sign, c, s)[0].max() for sign in (1.0, -1.0)]
+            centre[axis] = (extent[0] - extent[1]) / 2
+    turned = dataclasses.replace(placement, yaw_rad=placement.yaw_rad + float(deltas[k]))
+    return dataclasses.replace(turned, centre_xy_m=turned.to_world((float(centre[0]), float(centre[1]))))

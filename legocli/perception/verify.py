@@ -1,0 +1,122 @@
+"""Ray-cast views of placed templates, compared pixel by pixel with the measured depth.
+
+The template fit (:mod:`legocli.perception.match`) reads every point's height straight below it,
+which cannot tell apart two bricks whose tops are the same: an upside-down X1_Y2_Z2 and an
+upside-down X1_Y2_Z2_TWINFILLET both show a flat 31 x 63 mm bottom at 57 mm. Seen off the optical
+axis they differ in the walls: the X1_Y2_Z2's end walls run 38 mm down to its studs, while the twin
+fillet has an 8 mm lip and then its coves recede under the bottom, so rays that would hit the
+X1_Y2_Z2's end wall pass under the twin's bottom and reach the floor. Casting the camera's rays at
+the brick's exact mesh (the one the simulator renders) in each placement predicts those pixels.
+
+A wall seen off-axis is one or two pixels wide, so the comparison needs each candidate placed to a
+fraction of a pixel: before comparing, every candidate's placement is refined by a pattern search
+on its own view misfit (the footprint fit alone is off by up to ~0.7 mm for an upside-down brick,
+whose overhanging bottom lets floor rays pass under its edge; a 0.2 mm shift already flips a
+dozen edge pixels, so the search goes down to 15 micrometres). Only rays within a few pixels of the
+blob's outline are cast: where two templates tie, their tops agree, and the evidence is at the edges.
+
+Rays are intersected with every camera-facing triangle (Moeller and Trumbore, "Fast, minimum
+storage ray/triangle intersection", 1997).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from legocli.perception.match import CORRELATION_AREA_M2, SURFACE_SIGMA_M, BrickSamples, Placement, huber
+
+TIE_CHI2 = 4.0
+"""Classes whose template misfits are within this of the best are compared by their ray-cast views."""
+SEARCH_START_M = 0.0003
+"""First step of the placement search along u and v, metres (and its angle over the box's half length)."""
+SEARCH_END_M = 0.000015
+"""The search stops when its step is below this, metres."""
+
+
+def _world_triangles(placement: Placement, floor_z_m: float) -> np.ndarray:
+    """(M, 3, 3) triangles of the placed brick's visual mesh in the world, metres."""
+    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return placement.template.triangles_m @ R.T + np.array([*placement.centre_xy_m, floor_z_m])
+
+
+def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
+    """Height above the floor where each of the samples' rays first meets the placed brick (0: floor).
+
+    Args:
+        placement: the template on the floor.
+        samples: the detection's rays (``ray_origin_m``, ``ray_directions``) and floor height.
+
+    Returns:
+        (K,) heights, metres.
+    """
+    tri = _world_triangles(placement, samples.floor_z_m)
+    origin = samples.ray_origin_m
+    rays = samples.ray_directions
+    e1 = tri[:, 1] - tri[:, 0]
+    e2 = tri[:, 2] - tri[:, 0]
+    normal = np.cross(e1, e2)
+    # Only faces turned towards the camera can be the first hit on a closed mesh.
+    facing = normal @ rays.mean(axis=0) < 0.0
+    e1, e2, normal = e1[facing], e2[facing], normal[facing]
+    tvec = origin - tri[facing, 0]
+    # Moeller-Trumbore with the per-ray triple products rewritten as dot products of the ray with
+    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product.
+    det = -(rays @ normal.T)
+    qvec = np.cross(tvec, e1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        u = (rays @ np.cross(e2, tvec).T) * inv
+        v = (rays @ qvec.T) * inv
+        lam = (e2 * qvec).sum(axis=1)[None, :] * inv
+        hit = (np.abs(det) > 1e-15) & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (lam > 0.0)
+    lam = np.where(hit, lam, np.inf).min(axis=1)
+    z = origin[2] + lam * rays[:, 2]
+    return np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
+
+
+def view_misfit(placement: Placement, samples: BrickSamples) -> float:
+    """Misfit of a placement's ray-cast view to the measured heights of the samples' rays.
+
+    Returns:
+        A chi-square-like number, weighted like :func:`legocli.perception.match.surface_chi2`.
+    """
+    residual = np.abs(cast_heights(placement, samples) - samples.ray_height_m) / SURFACE_SIGMA_M
+    return float(huber(residual).sum()) * samples.spacing_m**2 / CORRELATION_AREA_M2
+
+
+def _moved(placement: Placement, du_m: float, dv_m: float, dyaw_rad: float) -> Placement:
+    centre = placement.to_world((du_m, dv_m))
+    return dataclasses.replace(placement, centre_xy_m=centre, yaw_rad=placement.yaw_rad + dyaw_rad)
+
+
+def refine_view(placement: Placement, samples: BrickSamples) -> tuple[float, Placement]:
+    """Placement that best explains the measured view near ``placement``, and its view misfit.
+
+    A pattern search over shifts along the template's u and v axes and a turn about its centre
+    (the turn's step moves the ends of the box by the shift step); a step that improves nothing is
+    halved.
+    """
+    best = view_misfit(placement, samples)
+    step = SEARCH_START_M
+    half_length_m = max(placement.template.size_long_m / 2, 0.01)
+    while step >= SEARCH_END_M:
+        improved = False
+        for move in ((step, 0.0, 0.0), (0.0, step, 0.0), (0.0, 0.0, step / half_length_m)):
+            for sign in (1.0, -1.0):
+                candidate = _moved(placement, *(sign * m for m in move))
+                misfit = view_misfit(candidate, samples)
+                if misfit < best - 1e-9:
+                    best, placement, improved = misfit, candidate, True
+                    break
+        if not improved:
+            step /= 2
+    return best, placement
+
+
+def view_misfits(candidates: list[Placement], samples: BrickSamples) -> list[float]:
+    """The view misfit of each candidate at its own refined placement (:func:`refine_view`)."""
+    return [refine_view(placement, samples)[0] for placement in candidates]
