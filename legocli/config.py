@@ -137,10 +137,13 @@ class ArmConfig:
     approach_height_m: float = 0.10
     lift_height_m: float = 0.12
     grip_margin_m: float = 0.02
-    grip_squeeze_m: float = 0.006
+    # Commanded this much narrower than the brick: holding it, the force-limited fingers stall short
+    # of the target (the soft contact lets them sink several mm); empty, they reach it.
+    grip_squeeze_m: float = 0.020
     min_grasp_height_m: float = 0.018
     gripper_time_s: float = 0.35
     grip_settle_steps: int = 15
+    grip_detect_tolerance_m: float = 0.003  # stalled this far short of the target: object detected
     max_pick_attempts: int = 2
     release_height_above_basket_m: float = 0.12
     reach_min_m: float = 0.62

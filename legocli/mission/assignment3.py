@@ -65,6 +65,9 @@ class Assignment3:
                     estimated_yaw_rad=s.yaw_rad,
                     seen_at_s=round(ep.loop.mission_time_s, 6),
                     estimated_pose=s.pose,
+                    grasp_yaw_rad=s.grasp_yaw_rad,
+                    grasp_width_m=s.grasp_width_m,
+                    top_height_m=s.top_height_m,
                 )
             )
             indexes.append(len(ep.result.reports) - 1)

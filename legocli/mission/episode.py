@@ -16,7 +16,7 @@ from legocli.mission.assignment3 import Assignment3
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes, LookResult, in_area
-from legocli.mission.pick import pick, plan_grasp, store
+from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, child_rng
 from legocli.planning.stops import clear_stop_pose
@@ -155,6 +155,9 @@ class Episode:
                 estimated_yaw_rad=best.yaw_rad,
                 seen_at_s=round(self.loop.mission_time_s, 6),
                 estimated_pose=best.pose,
+                grasp_yaw_rad=best.grasp_yaw_rad,
+                grasp_width_m=best.grasp_width_m,
+                top_height_m=best.top_height_m,
             )
         )
         x, y = best.xy_world_m
@@ -214,7 +217,14 @@ class Episode:
         """Approach (if out of reach) and pick a reported brick, with a bounded retry."""
         rep = self.result.reports[index]
         area, cls = rep.area, rep.estimated_class
-        plan = plan_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, rep.estimated_pose, self.cfg.arm)
+        if rep.grasp_width_m is not None and all(
+            math.isfinite(v) for v in (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
+        ):
+            plan = plan_measured_grasp(
+                rep.estimated_xy_m, rep.grasp_yaw_rad, rep.grasp_width_m, rep.top_height_m, self.cfg.arm
+            )
+        else:
+            plan = plan_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, rep.estimated_pose, self.cfg.arm)
         if not self._within_reach(plan.xy_world_m):
             self._approach(plan.xy_world_m, self.cfg.arm.pick_distance_m)
         picked = pick(self.arm, self.grasp, self._est(), plan)

@@ -33,6 +33,9 @@ class Seen:
     confidence: float
     detection: object
     pose: str = "standing"
+    grasp_yaw_rad: float = math.nan
+    grasp_width_m: float = math.nan
+    top_height_m: float = math.nan
 
 
 @dataclass
@@ -64,18 +67,28 @@ class Eyes:
         T_world_upper_est = se3_from_se2(*est_pose) @ self.T_base_upper
         seen = []
         for det in detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision):
-            cls = classify_geometry(det)
-            seen.append(
-                Seen(
-                    (float(det.xy_world_m[0]), float(det.xy_world_m[1])),
-                    float(det.yaw_rad),
-                    int(cls.class_index),
-                    float(cls.confidence),
-                    det,
-                    str(getattr(cls, "pose", "standing")),
-                )
-            )
+            seen.append(_seen(det, classify_geometry(det)))
         return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)
+
+
+def _finite(value: float, fallback: float) -> float:
+    return value if math.isfinite(value) else fallback
+
+
+def _seen(det, cls) -> Seen:
+    """A detection and its classification as the mission uses them (centre, long axis, grasp)."""
+    centre = cls.centre_xy_world_m if all(math.isfinite(v) for v in cls.centre_xy_world_m) else det.xy_world_m
+    return Seen(
+        (float(centre[0]), float(centre[1])),
+        float(_finite(cls.axis_yaw_rad, det.yaw_rad)),
+        int(cls.class_index),
+        float(cls.confidence),
+        det,
+        str(cls.pose),
+        float(cls.grasp_yaw_rad),
+        float(cls.grasp_width_m),
+        float(cls.grasp_height_m),
+    )
 
 
 def in_area(xy_m: tuple[float, float], centre_xy_m: tuple[float, float], radius_m: float) -> bool:

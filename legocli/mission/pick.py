@@ -64,6 +64,19 @@ def plan_grasp(
     return GraspPlan(xy_world_m, yaw_world_rad, b.size_x_m, max(lowest, b.body_height_m / 2.0), b.height_m)
 
 
+def plan_measured_grasp(
+    xy_world_m: tuple[float, float], closing_yaw_world_rad: float, width_m: float, top_m: float, cfg: ArmConfig
+) -> GraspPlan:
+    """Grasp from perception's measurements: fingers closing along ``closing_yaw``, pads at half the top.
+
+    Half the top height puts the pads on the body in every pose: a standing Z2 brick's body (up to
+    37.5 mm) under its studs, an upside-down one's body above its studs, a lying brick's side.
+    """
+    return GraspPlan(
+        xy_world_m, closing_yaw_world_rad + math.pi / 2, width_m, max(cfg.min_grasp_height_m, top_m / 2.0), top_m
+    )
+
+
 @dataclass(frozen=True)
 class ArmOutcome:
     """What a pick or a store did."""
@@ -93,20 +106,36 @@ def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], pla
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution at the grasp height")
     arm.set_gripper(plan.width_m - cfg.grip_squeeze_m)
-    held = grasp.attach()
-    # The fingers may still be travelling: keep squeezing a little longer before giving up.
-    for _ in range(cfg.grip_settle_steps):
-        if held:
-            break
-        arm.hold(1)
-        held = grasp.attach()
+    held = _grip(arm, grasp, plan)
+    if not held:
+        # Open before leaving, so a missed brick is not dragged along.
+        arm.set_gripper(min(GRIPPER_MAX_OPENING_M, plan.width_m + 2 * cfg.grip_margin_m))
     lift = _to_base(T_world_base, plan.xy_world_m, plan.top_height_m + cfg.lift_height_m)
-    arm.move_tcp(lift, yaw_base)
+    arm.move_tcp(lift, yaw_base)  # straight up first: the neighbours stay untouched (report ch. 3)
     arm.carry()
     if not held:
-        arm.set_gripper(GRIPPER_MAX_OPENING_M)
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "fingers closed on nothing")
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
+
+
+def _grip(arm: ArmDriver, grasp: Grasp, plan: GraspPlan) -> bool:
+    """Wait for the fingers to stall on the brick: the gripper's "object detected" signal.
+
+    The force-limited fingers were commanded well narrower than the brick; stalling short of that
+    target (as a Robotiq reports from its motor) means they closed on something, reaching it means
+    they missed. Only then is the brick attached (the simulator's part: whatever both fingers
+    touch), and the fingers are held where they stalled.
+    """
+    cfg = arm.cfg
+    target = arm.opening_m
+    for _ in range(cfg.grip_settle_steps + 1):
+        opening = arm.robot.finger_opening_m()
+        if opening >= target + cfg.grip_detect_tolerance_m and grasp.touching_both_fingers() is not None:
+            if grasp.attach():
+                arm.opening_m = opening
+                return True
+        arm.hold(1)
+    return False
 
 
 def store(

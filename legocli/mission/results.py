@@ -28,6 +28,9 @@ class BrickReport:
     arm_time_s: float | None = None
     outcome: str = "reported"
     estimated_pose: str = "standing"
+    grasp_yaw_rad: float | None = None
+    grasp_width_m: float | None = None
+    top_height_m: float | None = None
 
 
 @dataclass(frozen=True)

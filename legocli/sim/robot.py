@@ -26,6 +26,7 @@ ARM_JOINTS = (
     "wrist_3_joint",
 )
 FINGER_JOINTS = ("left_finger_joint", "right_finger_joint")
+FINGER_SQUEEZE_FORCE_N = 20.0
 
 
 class SimRobot:
@@ -67,7 +68,11 @@ class SimRobot:
         self._com_link_tz = float(T[2, 3])
         self._com_link_a20 = float(T[2, 0])
         pb.changeDynamics(self.body, -1, activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
-        self._arm_forces = [pb.getJointInfo(self.body, j, physicsClientId=client)[10] for j in self.arm + self.fingers]
+        # Arm joints get their full effort limits; the fingers squeeze with a gentle 20 N (enough for a
+        # 0.1 kg brick, which the grasp constraint holds anyway): at the URDF's 100 N the soft contact
+        # let them sink up to 12 mm into a brick, which blinds the width sensor.
+        arm_efforts = [pb.getJointInfo(self.body, j, physicsClientId=client)[10] for j in self.arm]
+        self._arm_forces = arm_efforts + [FINGER_SQUEEZE_FORCE_N] * len(self.fingers)
         self.set_wheel_speeds(0.0, 0.0)
 
     # --- base -------------------------------------------------------------------------------
