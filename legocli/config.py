@@ -136,7 +136,9 @@ class ArmConfig:
     min_segment_s: float = 0.3
     approach_height_m: float = 0.10
     lift_height_m: float = 0.12
-    grip_margin_m: float = 0.02
+    # Open this much wider than the brick on each side: enough for 2-3 mm of localization error
+    # and a few degrees of yaw error, small enough not to hit a neighbour 25 mm away.
+    grip_margin_m: float = 0.012
     # Commanded this much narrower than the brick: holding it, the force-limited fingers stall short
     # of the target (the soft contact lets them sink several mm); empty, they reach it.
     grip_squeeze_m: float = 0.020

@@ -35,8 +35,9 @@ MAX_BRICKS_PER_AREA = 3
 """The report's maximum (section 2.0.3); the minimum is 0."""
 STANDING_ONLY_CLASSES = frozenset({0, 1, 7})
 """Classes the original always spawned standing."""
-MIN_GAP_M = 0.010
-"""Least distance between two footprints, metres."""
+MIN_GAP_M = 0.025
+"""Least distance between two footprints, metres: room for an open finger (8 mm pad plus the 12 mm
+grip margin) beside a brick without touching its neighbour."""
 CLEARANCE_M = 0.003
 """Height of a brick's lowest point above the ground when dropped, metres."""
 MAX_BRICK_ATTEMPTS = 200
