@@ -154,7 +154,9 @@ class ArmConfig:
     # Far enough that the base's front (0.45 m ahead) stays 0.4 m from the brick: clear of its
     # neighbours in the same area (at most 0.3 m away, plus their half-length).
     pick_distance_m: float = 0.85
-    basket_stop_distance_m: float = 0.75
+    # The base's turning circle (0.535 m) plus the basket's half-diagonal (0.226 m) and a margin:
+    # closer, turning away after a drop swings the base's corner into the basket.
+    basket_stop_distance_m: float = 0.85
     ik_restarts: int = 12
 
 
