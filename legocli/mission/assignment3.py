@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 
 from legocli.errors import PlanningError
 from legocli.mission.look import in_area
-from legocli.mission.results import BrickReport
 from legocli.planning.route import Hazard, RouteParams, hazards_for_areas, plan_route
 from legocli.planning.strategy import NodeRoles, StrategyState, decide
 
@@ -54,25 +53,7 @@ class Assignment3:
         look = ep._look_at(area, target)
         centre = ep.map.areas_xy[area - 1]
         inside = [s for s in look.seen if in_area(s.xy_world_m, centre, ep.world.area_radius_m)]
-        indexes = []
-        for s in inside:
-            ep.result.reports.append(
-                BrickReport(
-                    area=area,
-                    estimated_class=s.class_index,
-                    class_confidence=s.confidence,
-                    estimated_xy_m=s.xy_world_m,
-                    estimated_yaw_rad=s.yaw_rad,
-                    seen_at_s=round(ep.loop.mission_time_s, 6),
-                    estimated_pose=s.pose,
-                    grasp_yaw_rad=s.grasp_yaw_rad,
-                    grasp_width_m=s.grasp_width_m,
-                    top_height_m=s.top_height_m,
-                )
-            )
-            indexes.append(len(ep.result.reports) - 1)
-            x, y = s.xy_world_m
-            ep.event("classified", f"area {area}: class {s.class_index} ({s.pose}) at ({x:.4f}, {y:.4f})", area)
+        indexes = [ep.add_report(area, s) for s in inside]
         self.pending[area] = indexes
         self.state = self.state.explored(area, [ep.result.reports[i].estimated_class for i in indexes])
 

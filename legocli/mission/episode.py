@@ -15,7 +15,7 @@ from legocli.mission.arm import ArmDriver
 from legocli.mission.assignment3 import Assignment3
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
-from legocli.mission.look import Eyes, LookResult, in_area
+from legocli.mission.look import Eyes, LookResult, Seen, in_area
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, child_rng
@@ -146,22 +146,26 @@ class Episode:
             return None
         # One brick per area: the detection nearest the centre is it.
         best = min(inside, key=lambda s: (s.xy_world_m[0] - centre[0]) ** 2 + (s.xy_world_m[1] - centre[1]) ** 2)
+        return self.add_report(area, best)
+
+    def add_report(self, area: int, seen: Seen) -> int:
+        """Record what the robot believes about one brick it saw; returns the report's index."""
         self.result.reports.append(
             BrickReport(
                 area=area,
-                estimated_class=best.class_index,
-                class_confidence=best.confidence,
-                estimated_xy_m=best.xy_world_m,
-                estimated_yaw_rad=best.yaw_rad,
+                estimated_class=seen.class_index,
+                class_confidence=seen.confidence,
+                estimated_xy_m=seen.xy_world_m,
+                estimated_yaw_rad=seen.yaw_rad,
                 seen_at_s=round(self.loop.mission_time_s, 6),
-                estimated_pose=best.pose,
-                grasp_yaw_rad=best.grasp_yaw_rad,
-                grasp_width_m=best.grasp_width_m,
-                top_height_m=best.top_height_m,
+                estimated_pose=seen.pose,
+                grasp_yaw_rad=seen.grasp_yaw_rad,
+                grasp_width_m=seen.grasp_width_m,
+                top_height_m=seen.top_height_m,
             )
         )
-        x, y = best.xy_world_m
-        self.event("classified", f"area {area}: class {best.class_index} at ({x:.4f}, {y:.4f})", area)
+        x, y = seen.xy_world_m
+        self.event("classified", f"area {area}: class {seen.class_index} ({seen.pose}) at ({x:.4f}, {y:.4f})", area)
         return len(self.result.reports) - 1
 
     def _assignment1(self) -> None:
