@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from legocli import __version__
+from legocli.config import FAULT_PROFILES
 from legocli.errors import LegoError
 
 EXIT_DONE = 0
@@ -20,9 +21,38 @@ EXIT_INCOMPLETE = 1
 EXIT_BAD_INPUT = 2
 
 
+def error_line(message: object) -> str:
+    """``legocli: error: <message>`` as one printable line: control characters (a path's newline) escaped."""
+    text = str(message)
+    printable = "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
+    return f"legocli: error: {printable}"
+
+
 def _fail(err: LegoError) -> None:
-    click.echo(f"legocli: error: {err}", err=True)
+    click.echo(error_line(err), err=True)
     sys.exit(EXIT_BAD_INPUT)
+
+
+class _Group(click.Group):
+    """The command group; a usage error (bad flag, value out of range) is one line, like every other error."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as err:
+            if type(err).__name__ == "NoArgsIsHelpError":  # `legocli` alone: the help, as click prints it
+                err.show()
+                sys.exit(err.exit_code)
+            where = f"{err.ctx.command_path}: " if getattr(err, "ctx", None) is not None else ""
+            message = " ".join(err.format_message().split())
+            click.echo(error_line(f"{where}{message} (see --help)"), err=True)
+            sys.exit(err.exit_code)
+        except click.Abort:
+            click.echo("legocli: aborted", err=True)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
 
 
 ASSIGNMENT = click.option(
@@ -43,6 +73,15 @@ SEED = click.option(
     show_default=True,
     help="Seed of the random world and of every noise source of the run.",
 )
+FAULTS = click.option(
+    "--faults",
+    type=click.Choice(list(FAULT_PROFILES)),
+    default="none",
+    show_default=True,
+    help="Fault profile: wheel slip, pose-sensor bias and noise, camera noise, blur and lighting, grasps that "
+    "slip, bricks nudged before a pick (profiles are described in legocli/config.py). Faults are seeded and "
+    "recorded in the outputs.",
+)
 MAP = click.option(
     "--map",
     "map_path",
@@ -53,7 +92,7 @@ MAP = click.option(
 )
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="legocli")
 def cli() -> None:
     """legocli: a headless batch simulator of a mobile manipulator that tidies up LEGO bricks.
@@ -90,6 +129,12 @@ def cli() -> None:
     help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan searches the best order "
     "of pick-ups and deliveries once the areas are known.",
 )
+@FAULTS
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Overwrite an output folder that holds a different run (another seed, assignment, map or config).",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def run(
     assignment: int,
@@ -98,6 +143,8 @@ def run(
     world_path: Path | None,
     out_dir: Path | None,
     strategy: str,
+    faults: str,
+    force: bool,
     quiet: bool,
 ) -> None:
     """Run one episode of the mission and write its outputs.
@@ -109,17 +156,24 @@ def run(
     """
     from rich.console import Console
 
-    from legocli.config import REPO_ROOT
+    from legocli.config import REPO_ROOT, fault_profile
+    from legocli.errors import OutputError
+    from legocli.mission.outdir import check_writable_folder
     from legocli.mission.outputs import command_line
-    from legocli.mission.runner import load_inputs, make_config, run_episode
+    from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
 
     try:
-        cfg = make_config(assignment, strategy)
-        inputs = load_inputs(cfg, seed, map_path, world_path)
+        cfg = make_config(assignment, strategy, fault_profile(faults))
         out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
+        check_writable_folder(out)  # before the world is generated: a bad folder fails at once
+        inputs = load_inputs(cfg, seed, map_path, world_path)
+        prepare_out_dir(cfg, inputs, out, force)
         console = Console(stderr=True, quiet=quiet)
         with console.status(f"assignment {assignment}, seed {seed}: simulating…"):
-            summary = run_episode(cfg, inputs, out, command_line())
+            try:
+                summary = run_episode(cfg, inputs, out, command_line())
+            except OSError as err:
+                raise OutputError(f"--out {out}: cannot write the outputs ({err.strerror or err})") from None
     except LegoError as err:
         _fail(err)
     if not quiet:
@@ -149,12 +203,21 @@ def world(assignment: int, seed: int, map_path: Path | None, out_file: Path) -> 
 
     `legocli run --seed S` builds exactly this world when no --world is given.
     """
+    from legocli.errors import OutputError
     from legocli.formats.world import save_world
+    from legocli.mission.outdir import check_writable_folder
     from legocli.mission.runner import load_inputs, make_config
 
     try:
+        if out_file.name in ("", ".", ".."):
+            raise OutputError(f"--output {str(out_file)!r}: expected the name of a file to write")
+        check_writable_folder(out_file.parent, f"--output {out_file}: its folder")
         spec = load_inputs(make_config(assignment), seed, map_path, None).world
-        save_world(out_file, spec)
+        try:
+            out_file.parent.mkdir(parents=True, exist_ok=True)
+            save_world(out_file, spec)
+        except OSError as err:
+            raise OutputError(f"--output {out_file}: cannot write the file ({err.strerror or err})") from None
     except LegoError as err:
         _fail(err)
     click.echo(f"wrote {out_file} ({len(spec.bricks)} bricks)")
@@ -172,3 +235,8 @@ cli.add_command(sweep_command, "sweep")
 from legocli.trace.command import replay_command  # noqa: E402 - imports only click; the trace loads lazily
 
 cli.add_command(replay_command, "replay")
+
+from legocli.learning.command import evaluate_classifier_command, train_classifier_command  # noqa: E402 - click only
+
+cli.add_command(train_classifier_command, "train-classifier")
+cli.add_command(evaluate_classifier_command, "evaluate-classifier")

@@ -2,6 +2,14 @@
 
 A :class:`Config` is serialised to JSON into every run's outputs (``summary.json``) and trace, so a
 result can be reproduced from its files. Derived values are properties, never stored twice.
+
+Fault profiles (``--faults``, :data:`FAULT_PROFILES`): ``none`` (the default) injects nothing;
+``default`` is a robot having a bad day: wheel friction dropping to as low as 60 % at random about
+every 10 s (slip), a pose sensor with extra noise of 1 cm / 10 mrad and a bias of up to 1 cm /
+10 mrad, camera images with noise (3 gray levels, 0.5 mm of depth), a 3-pixel blur, light colour
+changing by up to 20 % and a 30 % lighting gradient, a grasp that slips with probability 1 % per
+second of carrying, and one approach in five nudging its brick by up to 2 cm and 0.2 rad;
+``harsh`` doubles most of that, for testing the recovery.
 """
 
 from __future__ import annotations
@@ -170,6 +178,128 @@ class BasketConfig:
 
 
 @dataclass(frozen=True)
+class FaultConfig:
+    """Faults injected into a run (``--faults PROFILE``); all off by default.
+
+    Attributes:
+        profile: the profile's name (see :data:`FAULT_PROFILES`).
+        wheel_friction_scale_min, wheel_friction_scale_max: the wheels' friction is multiplied by a
+            factor drawn from this range (wheel slip); 1 and 1 for none.
+        wheel_friction_change_interval_s: mean time between friction changes, s (0: never).
+        pose_noise_xy_m, pose_noise_yaw_rad: extra Gaussian noise of the pose sensor.
+        pose_bias_xy_m, pose_bias_yaw_rad: size of a constant bias of the pose sensor.
+        camera_noise_sigma: Gaussian noise of the camera images, gray levels.
+        depth_noise_m: Gaussian noise of the depth images, m.
+        blur_kernel_px: odd size of the blur applied to images (1: none).
+        light_colour_range: relative change of the light's colour per look (0: none).
+        light_gradient: strength of an uneven lighting gradient across the image, 0-1.
+        grasp_slip_per_s: probability per second of carrying that the grasp slips, < 1.
+        nudge_probability: probability that the target brick is nudged during the approach.
+        nudge_distance_m, nudge_yaw_rad: size of a nudge.
+    """
+
+    profile: str = "none"
+    wheel_friction_scale_min: float = 1.0
+    wheel_friction_scale_max: float = 1.0
+    wheel_friction_change_interval_s: float = 0.0
+    pose_noise_xy_m: float = 0.0
+    pose_noise_yaw_rad: float = 0.0
+    pose_bias_xy_m: float = 0.0
+    pose_bias_yaw_rad: float = 0.0
+    camera_noise_sigma: float = 0.0
+    depth_noise_m: float = 0.0
+    blur_kernel_px: int = 1
+    light_colour_range: float = 0.0
+    light_gradient: float = 0.0
+    grasp_slip_per_s: float = 0.0
+    nudge_probability: float = 0.0
+    nudge_distance_m: float = 0.0
+    nudge_yaw_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "profile":
+                if not isinstance(value, str):
+                    raise ConfigError("faults.profile must be a string")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ConfigError(f"faults.{f.name} must be a finite number, got {value!r}")
+            if value < 0:
+                raise ConfigError(f"faults.{f.name} must not be negative, got {value!r}")
+        if not 0 < self.wheel_friction_scale_min <= self.wheel_friction_scale_max:
+            raise ConfigError("faults.wheel_friction_scale_min must be > 0 and <= wheel_friction_scale_max")
+        if not isinstance(self.blur_kernel_px, int) or self.blur_kernel_px % 2 == 0:
+            raise ConfigError(f"faults.blur_kernel_px must be an odd whole number, got {self.blur_kernel_px!r}")
+        for name in ("grasp_slip_per_s", "nudge_probability", "light_gradient"):
+            if getattr(self, name) >= 1:
+                raise ConfigError(f"faults.{name} must be below 1, got {getattr(self, name)!r}")
+
+    @property
+    def enabled(self) -> bool:
+        """Whether this profile injects anything."""
+        return self != FaultConfig(profile=self.profile)
+
+
+FAULT_PROFILES: dict[str, FaultConfig] = {
+    "none": FaultConfig(),
+    # A robot having a bad day: wheel friction dropping to 60 % at random every ~10 s, a pose sensor
+    # with twice the noise and a 1 cm / 10 mrad bias, noisy, slightly blurred images under changing
+    # light, a grasp that slips 1 % of the carrying seconds, and one approach in five nudging its
+    # brick by 2 cm.
+    "default": FaultConfig(
+        profile="default",
+        wheel_friction_scale_min=0.6,
+        wheel_friction_change_interval_s=10.0,
+        pose_noise_xy_m=0.01,
+        pose_noise_yaw_rad=0.01,
+        pose_bias_xy_m=0.01,
+        pose_bias_yaw_rad=0.01,
+        camera_noise_sigma=3.0,
+        depth_noise_m=0.0005,
+        blur_kernel_px=3,
+        light_colour_range=0.2,
+        light_gradient=0.3,
+        grasp_slip_per_s=0.01,
+        nudge_probability=0.2,
+        nudge_distance_m=0.02,
+        nudge_yaw_rad=0.2,
+    ),
+    # Everything worse: for testing the recovery, not for judging a strategy.
+    "harsh": FaultConfig(
+        profile="harsh",
+        wheel_friction_scale_min=0.4,
+        wheel_friction_change_interval_s=5.0,
+        pose_noise_xy_m=0.02,
+        pose_noise_yaw_rad=0.02,
+        pose_bias_xy_m=0.02,
+        pose_bias_yaw_rad=0.02,
+        camera_noise_sigma=6.0,
+        depth_noise_m=0.001,
+        blur_kernel_px=5,
+        light_colour_range=0.4,
+        light_gradient=0.5,
+        grasp_slip_per_s=0.03,
+        nudge_probability=0.5,
+        nudge_distance_m=0.04,
+        nudge_yaw_rad=0.4,
+    ),
+}
+"""Named fault profiles for ``--faults``."""
+
+
+def fault_profile(name: str) -> FaultConfig:
+    """The fault profile of a name.
+
+    Raises:
+        ConfigError: for an unknown name (the message lists the known ones).
+    """
+    if name not in FAULT_PROFILES:
+        raise ConfigError(f"unknown fault profile {name!r}; known: {', '.join(FAULT_PROFILES)}")
+    return FAULT_PROFILES[name]
+
+
+@dataclass(frozen=True)
 class WorldConfig:
     """World generation."""
 
@@ -209,6 +339,7 @@ class Config:
     world: WorldConfig = field(default_factory=WorldConfig)
     mission: MissionConfig = field(default_factory=MissionConfig)
     trace: TraceConfig = field(default_factory=TraceConfig)
+    faults: FaultConfig = field(default_factory=FaultConfig)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready nested dict."""

@@ -61,3 +61,7 @@ class PlanningError(LegoError):
 
 class OutputError(LegoError):
     """An output folder cannot be written or already holds a different run."""
+
+
+class WeightsError(LegoError):
+    """Classifier weights are missing, unreadable or not made for this network and crop layout."""

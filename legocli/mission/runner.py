@@ -10,7 +10,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from legocli.config import MAPS_DIR, Config, MissionConfig
+from legocli.config import MAPS_DIR, Config, FaultConfig, MissionConfig
 from legocli.errors import LegoError
 from legocli.formats.mapfile import MapSpec, load_map, parse_map
 from legocli.formats.world import WorldSpec, load_world
@@ -31,9 +31,16 @@ def default_map(assignment: int) -> Path:
     return MAPS_DIR / f"assignment{assignment}.txt"
 
 
-def make_config(assignment: int, strategy: str = "greedy") -> Config:
-    """The default configuration for an assignment (and, for assignment 3, a route strategy)."""
-    return Config().replace(mission=MissionConfig(assignment=assignment, strategy=strategy))
+def make_config(assignment: int, strategy: str = "greedy", faults: FaultConfig | None = None) -> Config:
+    """The default configuration for an assignment (and, for assignment 3, a route strategy).
+
+    Args:
+        assignment: 1, 2 or 3.
+        strategy: assignment 3's route strategy.
+        faults: the faults to inject (see ``config.FAULT_PROFILES``); None for none.
+    """
+    cfg = Config().replace(mission=MissionConfig(assignment=assignment, strategy=strategy))
+    return cfg if faults is None else cfg.replace(faults=faults)
 
 
 def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path: Path | None = None) -> RunInputs:
@@ -59,6 +66,20 @@ def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path
 
 
 TRACE_NAME = "trace.mcap"
+
+
+def prepare_out_dir(cfg: Config, inputs: RunInputs, out_dir: Path, force: bool = False) -> None:
+    """Refuse an output folder that cannot be written or holds a different run; clear a killed run's leftovers.
+
+    Call before :func:`run_episode` (``legocli run`` does; sweeps manage their seed folders).
+
+    Raises:
+        OutputError: with one line naming the folder and the problem; nothing is written then.
+    """
+    from legocli.mission.outdir import RunIdentity, prepare_run_folder
+
+    identity = RunIdentity(cfg.mission.assignment, inputs.seed, inputs.map_path, cfg.to_dict())
+    prepare_run_folder(out_dir, identity, force)
 
 
 def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> dict:

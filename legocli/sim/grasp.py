@@ -23,6 +23,7 @@ class Grasp:
         self.candidates = candidate_bodies
         self.held: int | None = None
         self._constraint: int | None = None
+        self._falling: int | None = None
         self._palm_link = robot.link_index[robot_palm_body(robot)]
 
     def touching_both_fingers(self) -> int | None:
@@ -39,6 +40,7 @@ class Grasp:
 
     def attach(self) -> bool:
         """Fix the brick both fingers touch to the wrist; returns whether something was attached."""
+        self.update()
         body = self.touching_both_fingers()
         if body is None:
             return False
@@ -61,8 +63,7 @@ class Grasp:
             physicsClientId=c,
         )
         pb.changeConstraint(self._constraint, maxForce=500, physicsClientId=c)
-        for link in (self._palm_link, *robot.fingers):
-            pb.setCollisionFilterPair(robot.body, body, link, -1, 0, physicsClientId=c)
+        self._gripper_collisions(body, False)
         pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
         self.held = body
         return True
@@ -72,17 +73,56 @@ class Grasp:
         body = self.held
         if body is None:
             return None
-        c, robot = self.client, self.robot
-        pb.removeConstraint(self._constraint, physicsClientId=c)
-        for link in (self._palm_link, *robot.fingers):
-            pb.setCollisionFilterPair(robot.body, body, link, -1, 1, physicsClientId=c)
+        if self._constraint is not None:
+            pb.removeConstraint(self._constraint, physicsClientId=self.client)
+            self._gripper_collisions(body, True)
         self.held = None
         self._constraint = None
         return body
 
     def slipped(self) -> bool:
-        """Whether a held brick was lost (the constraint is gone); used by fault injection later."""
+        """Whether a held brick was lost (the constraint broke, see :meth:`drop`)."""
         return self.held is not None and self._constraint is None
+
+    def drop(self) -> int | None:
+        """Lose the held brick as a slipping grasp does: the constraint breaks and the brick falls.
+
+        :attr:`held` keeps the body, so :meth:`slipped` tells the mission what happened;
+        :meth:`release` clears it. The gripper cannot touch the brick until it has fallen clear of
+        the fingers (see :meth:`update`): the fingers closed into it while it was attached, and
+        touching again at once they would pinch it and hold it by friction.
+
+        Returns:
+            The dropped body; None when nothing was held or it had slipped already.
+        """
+        if self.held is None or self._constraint is None:
+            return None
+        pb.removeConstraint(self._constraint, physicsClientId=self.client)
+        self._constraint = None
+        self._falling = self.held
+        pb.changeDynamics(self.held, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.client)
+        return self.held
+
+    def update(self) -> None:
+        """Give a dropped brick its collisions with the gripper back once it is clear of it (call every step)."""
+        body = self._falling
+        if body is None or self._near_gripper(body, margin_m=0.005):
+            return
+        self._gripper_collisions(body, True)
+        self._falling = None
+
+    def _near_gripper(self, body: int, margin_m: float) -> bool:
+        c, robot = self.client, self.robot
+        lo_b, hi_b = pb.getAABB(body, -1, physicsClientId=c)
+        for link in (self._palm_link, *robot.fingers):
+            lo, hi = pb.getAABB(robot.body, link, physicsClientId=c)
+            if all(lo[k] - margin_m <= hi_b[k] and lo_b[k] <= hi[k] + margin_m for k in range(3)):
+                return True
+        return False
+
+    def _gripper_collisions(self, body: int, enabled: bool) -> None:
+        for link in (self._palm_link, *self.robot.fingers):
+            pb.setCollisionFilterPair(self.robot.body, body, link, -1, int(enabled), physicsClientId=self.client)
 
 
 def robot_palm_body(robot: SimRobot) -> str:

@@ -22,6 +22,10 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 DEFAULT_TIMEOUT_S = 600.0
 DEFAULT_EPISODE = "legocli.sweep.episode:run_seed"
+MAX_SEED = 2**32 - 1
+"""Largest seed (as ``legocli run --seed`` takes it)."""
+MAX_JOBS = 256
+MAX_TIMEOUT_S = 7 * 24 * 3600.0
 
 
 def default_out_dir(assignment: int, start_seed: int, seeds: int) -> Path:
@@ -31,11 +35,31 @@ def default_out_dir(assignment: int, start_seed: int, seeds: int) -> Path:
     return REPO_ROOT / "outputs" / f"sweep-a{assignment}-s{start_seed}-k{seeds}"
 
 
-def _config(assignment: int, strategy: str | None):
+class _FaultProfile(click.ParamType):
+    """A name of ``config.FAULT_PROFILES``, looked up when the flag is given (the module imports only click)."""
+
+    name = "PROFILE"
+
+    def convert(self, value, param, ctx):
+        from legocli.config import FAULT_PROFILES
+
+        if value not in FAULT_PROFILES:
+            self.fail(f"{value!r} is not one of {', '.join(map(repr, FAULT_PROFILES))}.", param, ctx)
+        return value
+
+
+def _error_line(message: object) -> str:
+    from legocli.cli import error_line  # the CLI's one format of an error line
+
+    return error_line(message)
+
+
+def _config(assignment: int, strategy: str | None, faults: str = "none"):
+    from legocli.config import fault_profile
     from legocli.errors import LegoError
     from legocli.mission.runner import make_config
 
-    cfg = make_config(assignment)
+    cfg = make_config(assignment, faults=fault_profile(faults))
     if strategy is None:
         return cfg
     if "strategy" not in {f.name for f in dataclasses.fields(cfg.mission)}:
@@ -63,6 +87,9 @@ def _canonical_command(spec, executor: str, address: str | None) -> str:
         parts += ["--map", spec.map_path]
     if spec.strategy is not None:
         parts += ["--strategy", spec.strategy]
+    faults = spec.config.get("faults", {}).get("profile", "none")
+    if faults != "none":
+        parts += ["--faults", faults]
     parts += ["--executor", executor] + (["--address", address] if address else [])
     parts += ["--episode-timeout", f"{spec.timeout_s:g}", "--out", str(spec.out_dir)]
     return shlex.join(parts)
@@ -115,8 +142,10 @@ class _Progress:
 
 @click.command("sweep")
 @click.option("--assignment", "-a", type=click.IntRange(1, 3), default=1, show_default=True, help="Assignment to run.")
-@click.option("--seeds", "-k", "count", type=click.IntRange(1), default=10, show_default=True, help="Number of seeds.")
-@click.option("--start-seed", "-s", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="First seed.")
+@click.option(
+    "--seeds", "-k", "count", type=click.IntRange(1, 1_000_000), default=10, show_default=True, help="Number of seeds."
+)
+@click.option("--start-seed", "-s", type=click.IntRange(0, MAX_SEED), default=0, show_default=True, help="First seed.")
 @click.option(
     "--map",
     "map_path",
@@ -124,8 +153,22 @@ class _Progress:
     default=None,
     help="map.txt for every episode. Default: maps/assignment<N>.txt.",
 )
-@click.option("--strategy", default=None, help="Mission strategy of every episode (assignments that have several).")
-@click.option("--jobs", "-j", type=click.IntRange(1), default=None, help="Episodes at once. Default: all cores.")
+@click.option(
+    "--strategy",
+    type=click.Choice(["greedy", "plan"]),
+    default=None,
+    help="Mission strategy of every episode (assignments that have several).",
+)
+@click.option(
+    "--faults",
+    type=_FaultProfile(),
+    default="none",
+    show_default=True,
+    help="Fault profile of every episode (see `legocli run --help`).",
+)
+@click.option(
+    "--jobs", "-j", type=click.IntRange(1, MAX_JOBS), default=None, help="Episodes at once. Default: all cores."
+)
 @click.option(
     "--executor",
     type=click.Choice(["local", "dask", "ray"]),
@@ -141,12 +184,15 @@ class _Progress:
 @click.option(
     "--episode-timeout",
     "timeout_s",
-    type=click.FloatRange(min=0, min_open=True),
+    type=click.FloatRange(min=0, max=MAX_TIMEOUT_S, min_open=True),
     default=DEFAULT_TIMEOUT_S,
     show_default=True,
     help="Wall-time limit of one episode, seconds; then its worker is killed and the seed is failed.",
 )
 @click.option("--resume", is_flag=True, help="Skip seeds whose summary.json in the folder matches this sweep.")
+@click.option(
+    "--force", is_flag=True, help="Overwrite a sweep folder that holds a different sweep (assignment, map or config)."
+)
 @click.option(
     "--out",
     "out_dir",
@@ -173,7 +219,10 @@ def sweep_command(**options) -> None:
     try:
         code = _sweep(**options)
     except LegoError as err:
-        click.echo(f"legocli: error: {err}", err=True)
+        click.echo(_error_line(err), err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except OSError as err:
+        click.echo(_error_line(f"cannot write the sweep's files: {err}"), err=True)
         sys.exit(EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         click.echo("legocli: interrupted", err=True)
@@ -188,11 +237,13 @@ def _sweep(
     start_seed: int,
     map_path: Path | None,
     strategy: str | None,
+    faults: str,
     jobs: int | None,
     executor: str,
     address: str | None,
     timeout_s: float,
     resume: bool,
+    force: bool,
     out_dir: Path | None,
     as_json: bool,
     quiet: bool,
@@ -200,24 +251,36 @@ def _sweep(
 ) -> int:
     from rich.console import Console
 
+    from legocli.errors import LegoError
     from legocli.formats.atomic import dumps_json
     from legocli.formats.mapfile import load_map
     from legocli.formats.sweep_tables import aggregate_table, classes_table, seeds_table, write_sweep_files
+    from legocli.mission.outdir import RunIdentity, check_previous_sweep, check_writable_folder
     from legocli.mission.runner import default_map
     from legocli.sweep.core import SweepSpec, run_sweep, seeds_range, sweep_document
     from legocli.sweep.executors import make_executor
 
-    cfg = _config(assignment, strategy)
+    if start_seed + count - 1 > MAX_SEED:
+        raise LegoError(f"--start-seed {start_seed} --seeds {count}: the last seed would exceed {MAX_SEED}")
+    import math
+
+    if not math.isfinite(timeout_s):
+        raise LegoError(f"--episode-timeout: expected a finite number of seconds, got {timeout_s}")
+    cfg = _config(assignment, strategy, faults)
     map_abs = str(map_path.resolve()) if map_path is not None else None
     load_map(map_abs or default_map(assignment))  # a bad map fails here, once, not in every worker
+    out_dir = out_dir or default_out_dir(assignment, start_seed, count)
+    check_writable_folder(out_dir)
+    map_label = map_abs or str(default_map(assignment))
+    check_previous_sweep(out_dir, RunIdentity(assignment, None, map_label, cfg.to_dict()), force)
     fn = _episode_fn(episode)
     pool = make_executor(executor, jobs, address)
     spec = SweepSpec(
         assignment=assignment,
         seeds=tuple(seeds_range(start_seed, count)),
         config=cfg.to_dict(),
-        out_dir=out_dir or default_out_dir(assignment, start_seed, count),
-        map_label=map_abs or str(default_map(assignment)),
+        out_dir=out_dir,
+        map_label=map_label,
         map_path=map_abs,
         strategy=strategy,
         timeout_s=timeout_s,

@@ -35,7 +35,9 @@ class _Size(click.ParamType):
 
 
 def _fail(err: Exception) -> None:
-    click.echo(f"legocli: error: {err}", err=True)
+    from legocli.cli import error_line  # the CLI's one format of an error line
+
+    click.echo(error_line(err), err=True)
     sys.exit(getattr(err, "exit_code", 2))
 
 
