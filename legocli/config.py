@@ -7,8 +7,8 @@ Fault profiles (``--faults``, :data:`FAULT_PROFILES`): ``none`` (the default) in
 ``default`` is a robot having a bad day: wheel friction dropping to as low as 60 % at random about
 every 10 s (slip), a pose sensor with extra noise of 1 cm / 10 mrad and a bias of up to 1 cm /
 10 mrad, camera images with noise (3 gray levels, 0.5 mm of depth), a 3-pixel blur, light colour
-changing by up to 20 % and a 30 % lighting gradient, a grasp that slips with probability 1 % per
-second of carrying, and one approach in five nudging its brick by up to 2 cm and 0.2 rad;
+changing by up to 20 % and a 30 % lighting gradient, a grasp that slips with probability 0.2 % per
+second of carrying (a few % of the bricks), and one approach in five nudging its brick by up to 2 cm and 0.2 rad;
 ``harsh`` doubles most of that, for testing the recovery.
 """
 
@@ -260,7 +260,7 @@ FAULT_PROFILES: dict[str, FaultConfig] = {
         blur_kernel_px=3,
         light_colour_range=0.2,
         light_gradient=0.3,
-        grasp_slip_per_s=0.01,
+        grasp_slip_per_s=0.002,
         nudge_probability=0.2,
         nudge_distance_m=0.02,
         nudge_yaw_rad=0.2,
@@ -315,6 +315,7 @@ class MissionConfig:
     assignment: int = 3
     strategy: str = "greedy"
     max_mission_time_s: float = 1200.0
+    relook_radius_m: float = 0.06
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,10 @@ from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes, LookResult, Seen, in_area
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
-from legocli.mission.seeds import EPISODE_STREAM, child_rng
+from legocli.mission.seeds import EPISODE_STREAM, FAULT_STREAM, child_rng
 from legocli.planning.stops import clear_stop_pose
 from legocli.planning.turn_drive_turn import stop_pose_facing
+from legocli.sim.faults import FaultInjector
 from legocli.sim.grasp import Grasp
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
@@ -66,12 +67,20 @@ class Episode:
             # Let the robot come to rest on its wheels before the clock starts.
             scene.step(round(0.5 / cfg.sim.physics_dt_s))
             sensor = PoseSensor(robot, self.rng, cfg.base.pose_noise_xy_m, cfg.base.pose_noise_yaw_rad)
+            self.faults = None
+            if cfg.faults.enabled:
+                self.faults = FaultInjector(scene, robot, cfg.faults, child_rng(self.seed, FAULT_STREAM))
+                sensor = self.faults.wrap_pose_sensor(sensor)
             self.loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
+            if self.faults is not None:
+                self.loop.on_step.append(lambda loop: self.faults.on_control_step(loop.mission_time_s))
             self.driver = BaseDriver(self.loop, cfg.base)
             self.eyes = Eyes(cfg)
             if cfg.mission.assignment >= 2:
                 self.arm = ArmDriver(self.loop, cfg.arm, self.rng)
                 self.grasp = Grasp(robot, list(scene.brick_bodies))
+                if self.faults is not None:
+                    self.faults.grasp = self.grasp
             self.scene = scene
             if self.recorder_factory is not None:
                 # The trace samples the state from the loop's hooks; it never steers the robot.
@@ -93,6 +102,8 @@ class Episode:
             self.result.mission_time_s = self.loop.mission_time_s
             self.result.mission_steps = scene.steps - self.loop.mission_start_step
             self.event("end", "mission finished" if self.result.completed else "mission incomplete")
+            if self.faults is not None:
+                self.result.faults = self.faults.summary()
             self.result.final_bricks = [
                 {
                     "class": s.brick_class,
@@ -112,6 +123,10 @@ class Episode:
         self.driver.move_to(*target)
         return self._look_at(area, target)
 
+    def _look(self, est_pose: tuple[float, float, float]) -> LookResult:
+        perturb = self.faults.perturb_image if self.faults is not None else None
+        return self.eyes.look(self.scene, est_pose, perturb)
+
     def _look_at(self, area: int, target: tuple[float, float, float]) -> LookResult:
         """At an area's stop pose: correct the heading, re-localize, look, record the visit."""
         corrections = self.driver.arrive(*target)
@@ -120,7 +135,7 @@ class Episode:
         est = self.loop.relocalize(self.cfg.base.relocalize_time_s)
         est_pose = (est.x_m, est.y_m, est.yaw_rad)
         self.event("arrived", f"area {area} at ({est.x_m:.3f}, {est.y_m:.3f})", area)
-        look = self.eyes.look(self.scene, est_pose)
+        look = self._look(est_pose)
         if self.recorder is not None:
             self.recorder.on_look(self.loop.mission_time_s, area, look, self.cfg.cameras)
         self.result.visits.append(
@@ -217,29 +232,77 @@ class Episode:
         if self._pick_report(index):
             self._store_report(index, approach=True)
 
-    def _pick_report(self, index: int) -> bool:
-        """Approach (if out of reach) and pick a reported brick, with a bounded retry."""
+    def _relook(self, index: int) -> bool:
+        """Look again at a brick about to be picked and update its estimate from what is seen now.
+
+        The brick may have been pushed since the area was explored, and a fresh look from where the
+        base stands now measures it in the same frame the arm will use (a biased pose estimate then
+        cancels out). Returns False when no brick of its class is seen near where it was.
+        """
         rep = self.result.reports[index]
-        area, cls = rep.area, rep.estimated_class
-        if rep.grasp_width_m is not None and all(
-            math.isfinite(v) for v in (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
-        ):
-            plan = plan_measured_grasp(
+        look = self._look(self._est())
+        near = [
+            s
+            for s in look.seen
+            if s.class_index == rep.estimated_class
+            and math.dist(s.xy_world_m, rep.estimated_xy_m) <= self.cfg.mission.relook_radius_m
+        ]
+        if not near:
+            return False
+        s = min(near, key=lambda s: math.dist(s.xy_world_m, rep.estimated_xy_m))
+        moved = math.dist(s.xy_world_m, rep.estimated_xy_m)
+        if moved > 0.005:
+            self.event(
+                "relooked", f"area {rep.area}: class {rep.estimated_class} moved {1000 * moved:.0f} mm", rep.area
+            )
+        self.result.reports[index] = replace(
+            rep,
+            estimated_xy_m=s.xy_world_m,
+            estimated_yaw_rad=s.yaw_rad,
+            estimated_pose=s.pose,
+            grasp_yaw_rad=s.grasp_yaw_rad,
+            grasp_width_m=s.grasp_width_m,
+            top_height_m=s.top_height_m,
+        )
+        return True
+
+    def _grasp_plan(self, rep: BrickReport):
+        """The grasp of a reported brick: perception's measured one, or the catalogue's for its pose."""
+        measured = (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
+        if all(v is not None and math.isfinite(v) for v in measured):
+            return plan_measured_grasp(
                 rep.estimated_xy_m, rep.grasp_yaw_rad, rep.grasp_width_m, rep.top_height_m, self.cfg.arm
             )
-        else:
-            plan = plan_grasp(rep.estimated_xy_m, rep.estimated_yaw_rad, cls, rep.estimated_pose, self.cfg.arm)
-        if not self._within_reach(plan.xy_world_m):
-            self._approach(plan.xy_world_m, self.cfg.arm.pick_distance_m)
-        picked = pick(self.arm, self.grasp, self._est(), plan)
+        return plan_grasp(
+            rep.estimated_xy_m, rep.estimated_yaw_rad, rep.estimated_class, rep.estimated_pose, self.cfg.arm
+        )
+
+    def _pick_report(self, index: int) -> bool:
+        """Approach (if out of reach), look again, and pick a reported brick, with a bounded retry."""
+        rep = self.result.reports[index]
+        if not self._within_reach(rep.estimated_xy_m):
+            self._approach(rep.estimated_xy_m, self.cfg.arm.pick_distance_m)
+        if self.faults is not None:
+            self.faults.nudge_brick_near(rep.estimated_xy_m)
+        if not self._relook(index):
+            self._fail(index, rep.area, "not seen again where it was before picking")
+            return False
+        rep = self.result.reports[index]
+        area, cls = rep.area, rep.estimated_class
+        picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(rep))
         attempts, arm_time = 1, picked.duration_s
         while not picked.success and attempts < self.cfg.arm.max_pick_attempts:
-            # Bounded retry: re-localize (the base may have crept) and grasp again.
+            # Bounded retry: re-localize (the base may have crept), look again (the miss may have
+            # pushed the brick), grasp again.
             self.event("retry", f"area {area}: {picked.reason}; re-localizing and trying again", area)
             self.loop.relocalize(self.cfg.base.arrival_check_time_s)
-            picked = pick(self.arm, self.grasp, self._est(), plan)
+            if not self._relook(index):
+                self._fail(index, area, f"not seen again after a failed grasp ({picked.reason})")
+                return False
+            picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(self.result.reports[index]))
             attempts += 1
             arm_time += picked.duration_s
+        rep = self.result.reports[index]
         if not picked.success:
             self._fail(index, area, f"pick failed after {attempts} attempt(s): {picked.reason}")
             return False
@@ -253,6 +316,12 @@ class Episode:
         basket_xy = self.map.baskets_xy[rep.estimated_class]
         if approach:
             self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
+        if self.grasp.slipped():
+            # The gripper's object-detection signal: the brick was lost on the way.
+            self.grasp.release()
+            self.arm.set_gripper(self.arm.opening_m)
+            self._fail(index, rep.area, "slipped out of the gripper while carrying")
+            return False
         stored = store(self.arm, self.grasp, self._est(), basket_xy, self.cfg.baskets)
         if not stored.success:
             self._fail(index, rep.area, f"store failed: {stored.reason}")

@@ -59,11 +59,20 @@ class Eyes:
         self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
         self.upper_model = CameraModel.from_config(cfg.cameras.upper)
 
-    def look(self, scene: Scene, est_pose: tuple[float, float, float]) -> LookResult:
-        """Capture both cameras and detect bricks in the upper image."""
+    def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None) -> LookResult:
+        """Capture both cameras and detect bricks in the upper image.
+
+        Args:
+            scene: the scene with the robot.
+            est_pose: the robot's estimated pose (x, y, yaw), used to place what is seen.
+            perturb: optional ``(rgb, depth) -> (rgb, depth)`` applied to each image (camera faults).
+        """
         robot = scene.robot
         upper_rgb, upper_depth = render(scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
         lower_rgb, lower_depth = render(scene.client, robot.T_world_link("lower_camera_link"), self.cfg.cameras.lower)
+        if perturb is not None:
+            upper_rgb, upper_depth = perturb(upper_rgb, upper_depth)
+            lower_rgb, lower_depth = perturb(lower_rgb, lower_depth)
         T_world_upper_est = se3_from_se2(*est_pose) @ self.T_base_upper
         seen = []
         for det in detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision):

@@ -44,6 +44,7 @@ def build_summary(result: EpisodeResult, world: WorldSpec, cfg: Config, map_path
         "bricks": scored["bricks"],
         "stops": scored["stops"],
         "kpi": scored["kpi"],
+        "faults": {"profile": cfg.faults.profile, "injected": list(result.faults)},
         "events": [{"time_s": e.time_s, "kind": e.kind, "message": e.message, "area": e.area} for e in result.events],
     }
 

@@ -61,6 +61,7 @@ class EpisodeResult:
     setup_wall_time_s: float = 0.0
     final_bricks: list[dict] = field(default_factory=list)
     route_length_m: float | None = None
+    faults: list[dict] = field(default_factory=list)
 
     @property
     def completed(self) -> bool:

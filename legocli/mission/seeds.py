@@ -10,6 +10,7 @@ import numpy as np
 
 WORLD_STREAM = 0
 EPISODE_STREAM = 1
+FAULT_STREAM = 2
 
 
 def child_rng(seed: int, stream: int) -> np.random.Generator:
