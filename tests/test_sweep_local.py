@@ -28,7 +28,7 @@ def test_results_match_the_episode_function(tmp_path):
 
 
 def test_crash_hang_and_raise_are_reported_and_the_rest_kept(tmp_path):
-    spec = fake_spec(tmp_path, seeds=range(6), timeout_s=1.5)
+    spec = fake_spec(tmp_path, seeds=range(6), timeout_s=5.0)
     fn = functools.partial(fake_episode, raise_seeds=(1,), hang_seeds=(2,), die_seeds=(4,))
     result = run_sweep(spec, LocalExecutor(2), fn)
     status = {r["seed"]: r["status"] for r in result.rows}

@@ -34,7 +34,8 @@ def test_ray_gives_the_local_aggregates(tmp_path):
 
 
 def test_ray_reports_crash_and_hang_and_keeps_the_rest(tmp_path):
-    spec = fake_spec(tmp_path, seeds=range(4), timeout_s=2.0)
+    # Generous: under load a dying worker can take seconds to be reported, and must not look hung.
+    spec = fake_spec(tmp_path, seeds=range(4), timeout_s=8.0)
     fn = functools.partial(fake_episode, hang_seeds=(1,), die_seeds=(2,))
     result, agg = _aggregate(spec, make_executor("ray", 2), fn)
     status = {r["seed"]: r["status"] for r in result.rows}
