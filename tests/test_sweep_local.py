@@ -36,7 +36,7 @@ def test_crash_hang_and_raise_are_reported_and_the_rest_kept(tmp_path):
     assert {status[s] for s in (0, 3, 5)} <= {"ok", "incomplete"}
     rows = {r["seed"]: r for r in result.rows}
     assert "RuntimeError: fake episode failure for seed 1" in rows[1]["error"]
-    assert "timeout of 1.5 s" in rows[2]["error"]
+    assert "timeout of 5 s" in rows[2]["error"]
     assert "worker died" in rows[4]["error"]
     for seed in (1, 2, 4):
         assert rows[seed]["command"].startswith(f"legocli run --assignment 1 --seed {seed} ")
