@@ -17,7 +17,9 @@ FAKE = "legocli.sweep.fakes:fake_episode"
 
 
 def _sweep(*args):
-    return CliRunner().invoke(cli, ["sweep", "--quiet", "--jobs", "2", *args], catch_exceptions=False)
+    return CliRunner().invoke(
+        cli, ["sweep", "--quiet", "--assignment", "1", "--jobs", "2", *args], catch_exceptions=False
+    )
 
 
 def test_sweep_writes_every_file_and_table(tmp_path):

@@ -141,7 +141,14 @@ class _Progress:
 
 
 @click.command("sweep")
-@click.option("--assignment", "-a", type=click.IntRange(1, 3), default=1, show_default=True, help="Assignment to run.")
+@click.option(
+    "--assignment",
+    "-a",
+    type=click.IntRange(1, 3),
+    default=3,
+    show_default=True,
+    help="Assignment to run (as `legocli run`).",
+)
 @click.option(
     "--seeds", "-k", "count", type=click.IntRange(1, 1_000_000), default=10, show_default=True, help="Number of seeds."
 )
