@@ -62,7 +62,15 @@ class SweepSpec:
 
     def command(self, seed: int) -> str:
         """The ``legocli run`` command that reproduces ``seed``."""
-        return run_command(self.assignment, seed, self.seed_dir(seed), self.map_path, self.strategy)
+        faults = self.config.get("faults", {}).get("profile", "none")
+        return run_command(
+            self.assignment,
+            seed,
+            self.seed_dir(seed),
+            self.map_path,
+            self.strategy,
+            None if faults == "none" else faults,
+        )
 
     def job(self, seed: int, ship_files: bool) -> SeedJob:
         """The job of one seed; with ``ship_files`` the worker sends its files back."""

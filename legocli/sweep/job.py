@@ -78,7 +78,12 @@ class Outcome:
 
 
 def run_command(
-    assignment: int, seed: int, out_dir: Path, map_path: str | None = None, strategy: str | None = None
+    assignment: int,
+    seed: int,
+    out_dir: Path,
+    map_path: str | None = None,
+    strategy: str | None = None,
+    faults: str | None = None,
 ) -> str:
     """The ``legocli run`` command line that reproduces one seed of a sweep (shell-quoted)."""
     parts = ["legocli", "run", "--assignment", str(assignment), "--seed", str(seed)]
@@ -86,6 +91,8 @@ def run_command(
         parts += ["--map", map_path]
     if strategy is not None:
         parts += ["--strategy", strategy]
+    if faults is not None:
+        parts += ["--faults", faults]
     parts += ["--out", str(out_dir)]
     return shlex.join(parts)
 
