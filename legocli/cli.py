@@ -82,6 +82,22 @@ FAULTS = click.option(
     "slip, bricks nudged before a pick (profiles are described in legocli/config.py). Faults are seeded and "
     "recorded in the outputs.",
 )
+CLASSIFIER = click.option(
+    "--classifier",
+    type=click.Choice(["geometry", "cnn", "fused"]),
+    default=None,
+    show_default=True,
+    help="Brick classifier: geometry measured in the depth image, the CNN trained on the simulator's "
+    "camera crops, or both fused (with a second look from another viewpoint when they disagree). "
+    "Default: the config's (vision.classifier).",
+)
+WEIGHTS = click.option(
+    "--weights",
+    "cnn_weights",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="CNN weights file (default: the weights shipped with legocli; see `legocli train-classifier`).",
+)
 MAP = click.option(
     "--map",
     "map_path",
@@ -130,6 +146,8 @@ def cli() -> None:
     "of pick-ups and deliveries once the areas are known.",
 )
 @FAULTS
+@CLASSIFIER
+@WEIGHTS
 @click.option(
     "--force",
     is_flag=True,
@@ -144,6 +162,8 @@ def run(
     out_dir: Path | None,
     strategy: str,
     faults: str,
+    classifier: str,
+    cnn_weights: Path | None,
     force: bool,
     quiet: bool,
 ) -> None:
@@ -163,7 +183,9 @@ def run(
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
 
     try:
-        cfg = make_config(assignment, strategy, fault_profile(faults))
+        cfg = make_config(
+            assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
+        )
         out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
         inputs = load_inputs(cfg, seed, map_path, world_path)

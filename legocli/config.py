@@ -133,6 +133,14 @@ class VisionConfig:
     gray_threshold: int = 50
     min_blob_area_px: int = 20
     min_height_above_ground_m: float = 0.004
+    # "geometry" (depth only), "cnn" (the learned classifier on camera crops) or "fused" (both).
+    classifier: str = "geometry"
+    # Weights of the CNN; None for the ones shipped in the package.
+    cnn_weights: str | None = None
+    # Below this fused confidence (or when geometry and CNN disagree) take a second look from
+    # another viewpoint before deciding.
+    second_look_confidence: float = 0.9
+    second_look_turn_rad: float = 0.15
 
 
 @dataclass(frozen=True)

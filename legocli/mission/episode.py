@@ -6,6 +6,8 @@ import math
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from legocli.config import Config
 from legocli.control.estimator import PoseEstimate
 from legocli.formats.mapfile import MapSpec
@@ -15,7 +17,7 @@ from legocli.mission.arm import ArmDriver
 from legocli.mission.assignment3 import Assignment3
 from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
-from legocli.mission.look import Eyes, LookResult, Seen, in_area
+from legocli.mission.look import Eyes, LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, FAULT_STREAM, child_rng
@@ -149,7 +151,40 @@ class Episode:
             )
         )
         self.event("looked", f"area {area}: {len(look.seen)} detection(s)", area)
-        return look
+        return self._second_look(area, target, look)
+
+    def _second_look(self, area: int, target: tuple[float, float, float], look: LookResult) -> LookResult:
+        """Look again from a turned viewpoint at the bricks whose class is in doubt, and combine.
+
+        In doubt: fused confidence below the threshold, or the CNN and geometry disagreeing. The
+        base turns by a little (the bricks move off the camera's axis, where look-alike classes
+        differ in their side walls), re-localizes, looks, and each doubtful brick's probabilities
+        are multiplied by those of the nearest detection of the new look; then it turns back.
+        """
+        vision = self.cfg.vision
+        doubtful = [
+            i
+            for i, s in enumerate(look.seen)
+            if s.confidence < vision.second_look_confidence or s.class_index != s.geometry_class
+        ]
+        if not doubtful:
+            return look
+        self.event("second_look", f"area {area}: {len(doubtful)} brick(s) in doubt, looking again", area)
+        self.driver.turn_to(target[2] + vision.second_look_turn_rad, self.cfg.base.turn_rate_final_radps)
+        est = self.loop.relocalize(self.cfg.base.arrival_check_time_s)
+        again = self._look((est.x_m, est.y_m, est.yaw_rad))
+        seen = list(look.seen)
+        for i in doubtful:
+            s = seen[i]
+            near = [t for t in again.seen if math.dist(t.xy_world_m, s.xy_world_m) < 0.03 and t.probabilities]
+            if not near or not s.probabilities:
+                continue
+            t = min(near, key=lambda t: math.dist(t.xy_world_m, s.xy_world_m))
+            p = np.asarray(s.probabilities) * np.asarray(t.probabilities)
+            seen[i] = with_probabilities(s, p / p.sum() if p.sum() > 0 else np.asarray(s.probabilities))
+        self.driver.arrive(*target)
+        self.loop.relocalize(self.cfg.base.arrival_check_time_s)
+        return replace(look, seen=seen)
 
     def _report_one(self, area: int, look: LookResult) -> int | None:
         """Report the one brick of an area (assignments 1-2); returns the report's index or None."""

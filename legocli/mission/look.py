@@ -9,13 +9,14 @@ in localization error as it would on a real robot.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from legocli.config import ROBOT_URDF, Config
 from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
+from legocli.mission.classifier import BrickClassifier
 from legocli.perception.camera import CameraModel
 from legocli.perception.classify import classify_geometry
 from legocli.perception.localize import detect_bricks
@@ -36,6 +37,8 @@ class Seen:
     grasp_yaw_rad: float = math.nan
     grasp_width_m: float = math.nan
     top_height_m: float = math.nan
+    geometry_class: int = -1
+    probabilities: tuple[float, ...] = ()
 
 
 @dataclass
@@ -58,6 +61,7 @@ class Eyes:
         self.T_base_upper = fixed_transform(ROBOT_URDF, "base_link", "upper_camera_link")
         self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
         self.upper_model = CameraModel.from_config(cfg.cameras.upper)
+        self.classifier = BrickClassifier(cfg)
 
     def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None) -> LookResult:
         """Capture both cameras and detect bricks in the upper image.
@@ -73,10 +77,20 @@ class Eyes:
         if perturb is not None:
             upper_rgb, upper_depth = perturb(upper_rgb, upper_depth)
             lower_rgb, lower_depth = perturb(lower_rgb, lower_depth)
-        T_world_upper_est = se3_from_se2(*est_pose) @ self.T_base_upper
-        seen = []
-        for det in detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision):
-            seen.append(_seen(det, classify_geometry(det)))
+        T_world_base_est = se3_from_se2(*est_pose)
+        T_world_upper_est = T_world_base_est @ self.T_base_upper
+        dets = detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision)
+        geometry = [classify_geometry(det) for det in dets]
+        images = (
+            upper_rgb,
+            upper_depth,
+            T_world_upper_est,
+            lower_rgb,
+            lower_depth,
+            T_world_base_est @ self.T_base_lower,
+        )
+        probs = self.classifier.probabilities(dets, np.array([g.scores for g in geometry]).reshape(-1, 11), images)
+        seen = [_seen(det, cls, p) for det, cls, p in zip(dets, geometry, probs, strict=True)]
         return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)
 
 
@@ -84,10 +98,10 @@ def _finite(value: float, fallback: float) -> float:
     return value if math.isfinite(value) else fallback
 
 
-def _seen(det, cls) -> Seen:
+def _seen(det, cls, probabilities) -> Seen:
     """A detection and its classification as the mission uses them (centre, long axis, grasp)."""
     centre = cls.centre_xy_world_m if all(math.isfinite(v) for v in cls.centre_xy_world_m) else det.xy_world_m
-    return Seen(
+    seen = Seen(
         (float(centre[0]), float(centre[1])),
         float(_finite(cls.axis_yaw_rad, det.yaw_rad)),
         int(cls.class_index),
@@ -97,6 +111,25 @@ def _seen(det, cls) -> Seen:
         float(cls.grasp_yaw_rad),
         float(cls.grasp_width_m),
         float(cls.grasp_height_m),
+        int(cls.class_index),
+        tuple(float(v) for v in probabilities),
+    )
+    return with_probabilities(seen, np.asarray(probabilities, dtype=float))
+
+
+def with_probabilities(seen: Seen, probabilities: np.ndarray) -> Seen:
+    """The same brick with new class probabilities; the grasp measured for the geometric class is
+    kept only while that is still the chosen class (else the catalogue's grasp for the pose is used)."""
+    cls = int(np.argmax(probabilities))
+    same = cls == seen.geometry_class
+    return replace(
+        seen,
+        class_index=cls,
+        confidence=float(probabilities[cls]),
+        probabilities=tuple(float(v) for v in probabilities),
+        grasp_yaw_rad=seen.grasp_yaw_rad if same else math.nan,
+        grasp_width_m=seen.grasp_width_m if same else math.nan,
+        top_height_m=seen.top_height_m if same else math.nan,
     )
 
 

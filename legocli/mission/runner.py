@@ -6,6 +6,7 @@ run writes.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,16 +32,33 @@ def default_map(assignment: int) -> Path:
     return MAPS_DIR / f"assignment{assignment}.txt"
 
 
-def make_config(assignment: int, strategy: str = "greedy", faults: FaultConfig | None = None) -> Config:
+def make_config(
+    assignment: int,
+    strategy: str = "greedy",
+    faults: FaultConfig | None = None,
+    classifier: str | None = None,
+    cnn_weights: str | None = None,
+) -> Config:
     """The default configuration for an assignment (and, for assignment 3, a route strategy).
 
     Args:
         assignment: 1, 2 or 3.
         strategy: assignment 3's route strategy.
         faults: the faults to inject (see ``config.FAULT_PROFILES``); None for none.
+        classifier: ``geometry``, ``cnn`` or ``fused``; None for the default.
+        cnn_weights: a weights file for the CNN; None for the shipped one.
     """
     cfg = Config().replace(mission=MissionConfig(assignment=assignment, strategy=strategy))
-    return cfg if faults is None else cfg.replace(faults=faults)
+    if faults is not None:
+        cfg = cfg.replace(faults=faults)
+    if classifier is not None or cnn_weights is not None:
+        vision = cfg.vision
+        cfg = cfg.replace(
+            vision=dataclasses.replace(
+                vision, classifier=classifier or vision.classifier, cnn_weights=cnn_weights or vision.cnn_weights
+            )
+        )
+    return cfg
 
 
 def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path: Path | None = None) -> RunInputs:
