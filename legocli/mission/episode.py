@@ -127,7 +127,8 @@ class Episode:
 
     def _look(self, est_pose: tuple[float, float, float]) -> LookResult:
         perturb = self.faults.perturb_image if self.faults is not None else None
-        return self.eyes.look(self.scene, est_pose, perturb)
+        lower = self.recorder is not None or self.cfg.vision.classifier != "geometry"
+        return self.eyes.look(self.scene, est_pose, perturb, lower)
 
     def _look_at(self, area: int, target: tuple[float, float, float]) -> LookResult:
         """At an area's stop pose: correct the heading, re-localize, look, record the visit."""

@@ -20,6 +20,7 @@ from legocli.mission.classifier import BrickClassifier
 from legocli.perception.camera import CameraModel
 from legocli.perception.classify import classify_geometry
 from legocli.perception.localize import detect_bricks
+from legocli.perception.templates import all_templates
 from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 
@@ -62,21 +63,32 @@ class Eyes:
         self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
         self.upper_model = CameraModel.from_config(cfg.cameras.upper)
         self.classifier = BrickClassifier(cfg)
+        # The per-pose templates are built once per process (~0.4 s); do it while setting up, not
+        # at the first look in the middle of the mission clock.
+        all_templates()
 
-    def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None) -> LookResult:
+    def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None, lower: bool = True) -> LookResult:
         """Capture both cameras and detect bricks in the upper image.
 
         Args:
             scene: the scene with the robot.
             est_pose: the robot's estimated pose (x, y, yaw), used to place what is seen.
             perturb: optional ``(rgb, depth) -> (rgb, depth)`` applied to each image (camera faults).
+            lower: also render the lower camera (for the CNN and the trace; an empty image otherwise,
+                since nobody would look at it and it costs as much as a tenth of the episode).
         """
         robot = scene.robot
         upper_rgb, upper_depth = render(scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
-        lower_rgb, lower_depth = render(scene.client, robot.T_world_link("lower_camera_link"), self.cfg.cameras.lower)
+        low = self.cfg.cameras.lower
+        if lower:
+            lower_rgb, lower_depth = render(scene.client, robot.T_world_link("lower_camera_link"), low)
+        else:
+            lower_rgb = np.zeros((low.height_px, low.width_px, 3), np.uint8)
+            lower_depth = np.full((low.height_px, low.width_px), np.float32(low.far_m))
         if perturb is not None:
             upper_rgb, upper_depth = perturb(upper_rgb, upper_depth)
-            lower_rgb, lower_depth = perturb(lower_rgb, lower_depth)
+            if lower:
+                lower_rgb, lower_depth = perturb(lower_rgb, lower_depth)
         T_world_base_est = se3_from_se2(*est_pose)
         T_world_upper_est = T_world_base_est @ self.T_base_upper
         dets = detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision)
