@@ -43,6 +43,7 @@ class Episode:
         self.cfg = cfg
         self.recorder_factory = recorder_factory
         self.recorder = None
+        self._pick_views: dict[int, Seen] = {}
         self.map = map_spec
         self.world = world
         self.seed = seed
@@ -269,49 +270,49 @@ class Episode:
             self._store_report(index, approach=True)
 
     def _relook(self, index: int) -> bool:
-        """Look again at a brick about to be picked and update its estimate from what is seen now.
+        """Look again at a brick about to be picked; the grasp is planned from this view.
 
         The brick may have been pushed since the area was explored, and a fresh look from where the
         base stands now measures it in the same frame the arm will use (a biased pose estimate then
-        cancels out). Returns False when no brick of its class is seen near where it was.
+        cancels out). The report (OUTPUT.txt) keeps what exploration found. Returns False when no
+        brick of its class is seen near where it was.
         """
         rep = self.result.reports[index]
+        last = self._pick_views.get(index)
+        expected = last.xy_world_m if last is not None else rep.estimated_xy_m
         look = self._look(self._est())
         near = [
             s
             for s in look.seen
             if s.class_index == rep.estimated_class
-            and math.dist(s.xy_world_m, rep.estimated_xy_m) <= self.cfg.mission.relook_radius_m
+            and math.dist(s.xy_world_m, expected) <= self.cfg.mission.relook_radius_m
         ]
         if not near:
             return False
-        s = min(near, key=lambda s: math.dist(s.xy_world_m, rep.estimated_xy_m))
-        moved = math.dist(s.xy_world_m, rep.estimated_xy_m)
+        s = min(near, key=lambda s: math.dist(s.xy_world_m, expected))
+        moved = math.dist(s.xy_world_m, expected)
         if moved > 0.005:
             self.event(
                 "relooked", f"area {rep.area}: class {rep.estimated_class} moved {1000 * moved:.0f} mm", rep.area
             )
-        self.result.reports[index] = replace(
-            rep,
-            estimated_xy_m=s.xy_world_m,
-            estimated_yaw_rad=s.yaw_rad,
-            estimated_pose=s.pose,
-            grasp_yaw_rad=s.grasp_yaw_rad,
-            grasp_width_m=s.grasp_width_m,
-            top_height_m=s.top_height_m,
-        )
+        self._pick_views[index] = s
         return True
 
-    def _grasp_plan(self, rep: BrickReport):
-        """The grasp of a reported brick: perception's measured one, or the catalogue's for its pose."""
-        measured = (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
-        if all(v is not None and math.isfinite(v) for v in measured):
-            return plan_measured_grasp(
-                rep.estimated_xy_m, rep.grasp_yaw_rad, rep.grasp_width_m, rep.top_height_m, self.cfg.arm
-            )
-        return plan_grasp(
-            rep.estimated_xy_m, rep.estimated_yaw_rad, rep.estimated_class, rep.estimated_pose, self.cfg.arm
-        )
+    def _grasp_plan(self, index: int):
+        """The grasp of a reported brick from its latest view: perception's measured grasp, or the
+        catalogue's for its class and pose."""
+        rep = self.result.reports[index]
+        v = self._pick_views.get(index)
+        if v is not None:
+            xy, yaw, pose = v.xy_world_m, v.yaw_rad, v.pose
+            measured = (v.grasp_width_m, v.grasp_yaw_rad, v.top_height_m)
+        else:
+            xy, yaw, pose = rep.estimated_xy_m, rep.estimated_yaw_rad, rep.estimated_pose
+            measured = (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
+        if all(m is not None and math.isfinite(m) for m in measured):
+            width, closing_yaw, top = measured
+            return plan_measured_grasp(xy, closing_yaw, width, top, self.cfg.arm)
+        return plan_grasp(xy, yaw, rep.estimated_class, pose, self.cfg.arm)
 
     def _pick_report(self, index: int) -> bool:
         """Approach (if out of reach), look again, and pick a reported brick, with a bounded retry."""
@@ -325,7 +326,7 @@ class Episode:
             return False
         rep = self.result.reports[index]
         area, cls = rep.area, rep.estimated_class
-        picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(rep))
+        picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(index))
         attempts, arm_time = 1, picked.duration_s
         while not picked.success and attempts < self.cfg.arm.max_pick_attempts:
             # Bounded retry: re-localize (the base may have crept), look again (the miss may have
@@ -335,7 +336,7 @@ class Episode:
             if not self._relook(index):
                 self._fail(index, area, f"not seen again after a failed grasp ({picked.reason})")
                 return False
-            picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(self.result.reports[index]))
+            picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(index))
             attempts += 1
             arm_time += picked.duration_s
         rep = self.result.reports[index]
