@@ -1,0 +1,165 @@
+"""Running the brick CNN: loading weights, class probabilities of crops, fusion with geometry.
+
+Weights file (``torch.save`` of a plain dict, read back with ``torch.load(..., weights_only=True)``,
+so loading runs no pickled code)::
+
+    {"format": "legocli-brick-cnn", "version": 1,
+     "crop": {width_px, height_px, pixel_m, height_unit_m, channels},   # must match crop.py
+     "classes": [11 names],                                            # must match the catalogue
+     "info": {...},                                                    # training record (JSON-like)
+     "state_dict": {name: tensor}}
+
+The shipped weights are package data, :data:`DEFAULT_WEIGHTS`. Inference uses torch's current
+thread count; a mission running in a process pool should set ``torch.set_num_threads(1)``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from legocli.catalog import BRICKS, NUM_CLASSES
+from legocli.errors import WeightsError
+from legocli.learning.crop import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
+from legocli.learning.model import BrickCnn
+
+DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "brick_cnn.pt"
+"""The weights shipped with legocli."""
+FORMAT = "legocli-brick-cnn"
+VERSION = 1
+GEOMETRY_FLOOR = 1e-2
+"""Least geometric score a class keeps in the fusion: a chi-square far off (a geometric misfit
+such as a merged or tipped brick) must not veto what the CNN sees clearly."""
+CNN_FLOOR = 1e-4
+"""Least CNN probability a class keeps in the fusion."""
+
+
+def save_weights(path: Path, model: BrickCnn, info: dict) -> None:
+    """Write a weights file (see the module docstring).
+
+    Args:
+        path: file to write; its folder is created.
+        model: the trained network.
+        info: JSON-like record of how it was trained (settings, data, accuracy).
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "format": FORMAT,
+        "version": VERSION,
+        "crop": crop_layout(),
+        "classes": [b.name for b in BRICKS],
+        "info": info,
+        "state_dict": {k: v.detach().clone() for k, v in model.state_dict().items()},
+    }
+    torch.save(payload, path)
+
+
+def _read(path: Path) -> dict:
+    if not path.is_file():
+        raise WeightsError(f"classifier weights not found: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many kinds (zip, unpickling, EOF) for a damaged file
+        raise WeightsError(f"classifier weights {path} cannot be read: {type(err).__name__}: {err}") from err
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise WeightsError(f"{path} is not a legocli brick CNN weights file")
+    if payload.get("version") != VERSION:
+        raise WeightsError(f"{path}: weights format version {payload.get('version')}, expected {VERSION}")
+    if payload.get("crop") != crop_layout() or payload.get("classes") != [b.name for b in BRICKS]:
+        raise WeightsError(f"{path}: weights made for another crop layout or class list")
+    return payload
+
+
+class CnnClassifier:
+    """The brick CNN with its weights, in eval mode.
+
+    Args:
+        model: the network.
+        info: the training record stored with the weights.
+        path: where the weights came from.
+    """
+
+    def __init__(self, model: BrickCnn, info: dict, path: Path) -> None:
+        self.model = model.eval()
+        self.info = info
+        self.path = path
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> CnnClassifier:
+        """Load weights (the shipped ones by default).
+
+        Raises:
+            WeightsError: the file is missing, damaged, or made for another network or crop layout.
+        """
+        path = Path(path) if path is not None else DEFAULT_WEIGHTS
+        payload = _read(path)
+        model = BrickCnn()
+        try:
+            model.load_state_dict(payload["state_dict"])
+        except (KeyError, RuntimeError, TypeError) as err:
+            raise WeightsError(f"{path}: weights do not fit the network: {err}") from err
+        return cls(model, payload.get("info", {}), path)
+
+    @torch.no_grad()
+    def predict(self, crops: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
+        """Class probabilities of stored crops.
+
+        Args:
+            crops: (n, 4, 40, 64) uint8 top crops (see :mod:`legocli.learning.crop`); one crop
+                (4, 40, 64) is taken as a batch of one.
+            side: the matching (n, 4, 32, 32) uint8 side crops, or None when there are none
+                (the network then judges from the top crops alone).
+
+        Returns:
+            (n, 11) float64 probabilities, rows summing to 1.
+        """
+        top = np.asarray(crops)
+        if top.ndim == 3:
+            top = top[None]
+        side = np.zeros((top.shape[0], *SIDE_CROP_SHAPE), np.uint8) if side is None else np.asarray(side)
+        if side.ndim == 3:
+            side = side[None]
+        if side.shape != (top.shape[0], *SIDE_CROP_SHAPE) or top.shape[1:] != CROP_SHAPE:
+            raise ValueError(f"crops of shapes {top.shape} and {side.shape} do not fit the network")
+        if top.shape[0] == 0:
+            return np.zeros((0, NUM_CLASSES))
+        x_top, x_side = (torch.from_numpy(np.ascontiguousarray(a)).float() for a in (top, side))
+        return torch.softmax(self.model(x_top, x_side), dim=1).double().numpy()
+
+    def predict_detections(self, top_view: CameraView, detections, side_view: CameraView | None = None) -> np.ndarray:
+        """Class probabilities (n, 11) of detections, from crops around their boxes.
+
+        Args:
+            top_view: the upper camera's view the detections were made in.
+            detections: :class:`legocli.perception.localize.Detection` objects (world xy in the
+                frame of ``top_view.T_world_camera``).
+            side_view: the lower camera's view from the same stop, in the same world frame, or None.
+        """
+        if not detections:
+            return np.zeros((0, NUM_CLASSES))
+        boxes = [detection_box(d) for d in detections]
+        top = np.stack([top_view.top_crop(centre, yaw) for centre, yaw in boxes])
+        side = None if side_view is None else np.stack([side_view.side_crop(centre) for centre, _ in boxes])
+        return self.predict(top, side)
+
+
+def fuse(geometry_scores, cnn_probabilities) -> np.ndarray:
+    """Fused class probabilities: the normalised product of the geometric scores and the CNN's.
+
+    Each factor is floored (:data:`GEOMETRY_FLOOR`, :data:`CNN_FLOOR`) so that neither can veto a
+    class alone; when the two disagree firmly the result is split, and its low top probability
+    says so.
+
+    Args:
+        geometry_scores: (..., 11) scores of the geometric classifier (rows summing to 1).
+        cnn_probabilities: (..., 11) CNN probabilities, same shape.
+
+    Returns:
+        (..., 11) probabilities, summing to 1 along the last axis.
+    """
+    g = np.maximum(np.asarray(geometry_scores, dtype=np.float64), GEOMETRY_FLOOR)
+    c = np.maximum(np.asarray(cnn_probabilities, dtype=np.float64), CNN_FLOOR)
+    product = g * c
+    return product / product.sum(axis=-1, keepdims=True)
