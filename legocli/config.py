@@ -134,7 +134,7 @@ class VisionConfig:
     min_blob_area_px: int = 20
     min_height_above_ground_m: float = 0.004
     # "geometry" (depth only), "cnn" (the learned classifier on camera crops) or "fused" (both).
-    classifier: str = "geometry"
+    classifier: str = "fused"
     # Weights of the CNN; None for the ones shipped in the package.
     cnn_weights: str | None = None
     # Below this fused confidence (or when geometry and CNN disagree) take a second look from
