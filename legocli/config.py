@@ -324,6 +324,8 @@ class MissionConfig:
     strategy: str = "greedy"
     max_mission_time_s: float = 1200.0
     relook_radius_m: float = 0.06
+    slip_backup_m: float = 0.3
+    slip_search_m: float = 0.4
 
 
 @dataclass(frozen=True)

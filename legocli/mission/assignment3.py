@@ -13,6 +13,7 @@ import math
 from typing import TYPE_CHECKING
 
 from legocli.errors import PlanningError
+from legocli.mission.drive import MotionInterrupted
 from legocli.mission.look import in_area
 from legocli.planning.route import Hazard, RouteParams, hazards_for_areas, plan_route
 from legocli.planning.strategy import NodeRoles, StrategyState, decide
@@ -104,11 +105,17 @@ class Assignment3:
             if d.action == "done":
                 return
             self.route_cost += d.path_cost
-            self._follow(d.path, d.explore)
-            if d.action == "pick":
-                self._pick(d.area, d.brick_class)
-            elif d.action == "deliver":
-                self._deliver()
+            try:
+                self._follow(d.path, d.explore)
+                if d.action == "pick":
+                    self._pick(d.area, d.brick_class)
+                elif d.action == "deliver":
+                    self._deliver()
+            except MotionInterrupted:
+                # The carried brick slipped out on the way: find it and pick it up again, or give
+                # it up; either way decide afresh from where the robot is.
+                if not ep.recover_slip(self.carried):
+                    self.state = self.state.delivered()
         ep.result.failures.append(f"mission time limit of {limit:.0f} s reached")
         ep.event("failed", "mission time limit reached")
 

@@ -20,17 +20,40 @@ class DriveReport:
     distance_m: float
 
 
+class MotionInterrupted(Exception):
+    """A move was stopped early because :attr:`BaseDriver.should_stop` said so (e.g. a lost brick)."""
+
+
 class BaseDriver:
-    """Executes turn-drive-turn moves on a control loop (report ch. 4)."""
+    """Executes turn-drive-turn moves on a control loop (report ch. 4).
+
+    ``should_stop``, when set, is asked every control step of a move; when it answers True the base
+    brakes and :class:`MotionInterrupted` is raised, so the mission can react at once.
+    """
 
     def __init__(self, loop: ControlLoop, base: BaseConfig) -> None:
         self.loop = loop
         self.base = base
+        self.should_stop = None
+
+    def _check(self) -> None:
+        if self.should_stop is not None and self.should_stop():
+            self.loop.stop()
+            raise MotionInterrupted()
+
+    def reverse(self, distance_m: float, speed_mps: float = 0.25) -> None:
+        """Back up straight by ``distance_m`` (open loop in time, acceleration-limited)."""
+        ramp_s = speed_mps / self.base.max_accel_mps2
+        n = round((distance_m / speed_mps) / self.loop.control_dt_s)
+        for _ in range(max(0, n - round(ramp_s / self.loop.control_dt_s))):
+            self.loop.step(-speed_mps, 0.0)
+        self.loop.stop()
 
     def _turn(self, turn: Turn) -> None:
         # Acceleration ramps are symmetric, so the angle lost ramping up is regained ramping down
         # (plan_turn sees to it) and t = angle / omega stays exact.
         for _ in range(round(turn.duration_s / self.loop.control_dt_s)):
+            self._check()
             self.loop.step(0.0, turn.omega_radps)
         self.loop.stop()
 
@@ -45,6 +68,7 @@ class BaseDriver:
         n = round(drive.duration_s / self.loop.control_dt_s)
         dt = self.loop.control_dt_s
         for k in range(n):
+            self._check()
             x_ref, y_ref, yaw_ref, v_ref = drive.reference((k + 1) * dt)
             est = self.loop.pose
             v, w = lyapunov_command(

@@ -13,10 +13,10 @@ from legocli.control.estimator import PoseEstimate
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
-from legocli.mission.arm import ArmDriver
+from legocli.mission.arm import GRIPPER_MAX_OPENING_M, ArmDriver
 from legocli.mission.assignment3 import Assignment3
 from legocli.mission.clock import ControlLoop
-from legocli.mission.drive import BaseDriver
+from legocli.mission.drive import BaseDriver, MotionInterrupted
 from legocli.mission.look import Eyes, LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
@@ -84,6 +84,8 @@ class Episode:
                 self.grasp = Grasp(robot, list(scene.brick_bodies))
                 if self.faults is not None:
                     self.faults.grasp = self.grasp
+                    # The gripper's object-lost signal stops the base at once.
+                    self.driver.should_stop = self.grasp.slipped
             self.scene = scene
             if self.recorder_factory is not None:
                 # The trace samples the state from the loop's hooks; it never steers the robot.
@@ -266,8 +268,49 @@ class Episode:
 
     def _collect(self, index: int) -> None:
         """Pick the reported brick and drop it into the basket of its estimated class."""
-        if self._pick_report(index):
+        if not self._pick_report(index):
+            return
+        try:
             self._store_report(index, approach=True)
+        except MotionInterrupted:
+            if self.recover_slip(index):
+                self._collect_stored(index)
+
+    def _collect_stored(self, index: int) -> None:
+        try:
+            self._store_report(index, approach=True)
+        except MotionInterrupted:
+            self.grasp.release()
+            self._fail(index, self.result.reports[index].area, "slipped out of the gripper twice while carrying")
+
+    def recover_slip(self, index: int) -> bool:
+        """The brick slipped out on the way: back up, find it where it fell, pick it up again (once).
+
+        It falls from the carry pose over the base's front and, the base still braking, lands some
+        0.3-0.65 m ahead of it; backing up 0.3 m puts that strip under the upper camera. Returns
+        True when the brick is held again.
+        """
+        rep = self.result.reports[index]
+        self.grasp.release()
+        self.arm.set_gripper(GRIPPER_MAX_OPENING_M)
+        self.event("slipped", f"class {rep.estimated_class} slipped out of the gripper; looking for it", rep.area)
+        self.loop.hold(1.0)  # let it come to rest
+        x, y, yaw = self._est()
+        fell_xy = (x + 0.5 * math.cos(yaw), y + 0.5 * math.sin(yaw))
+        self.driver.reverse(self.cfg.mission.slip_backup_m)
+        est = self.loop.relocalize(self.cfg.base.arrival_check_time_s)
+        look = self._look((est.x_m, est.y_m, est.yaw_rad))
+        found = [
+            s
+            for s in look.seen
+            if s.class_index == rep.estimated_class
+            and math.dist(s.xy_world_m, fell_xy) < self.cfg.mission.slip_search_m
+        ]
+        if not found:
+            self._fail(index, rep.area, "slipped out of the gripper while carrying; not found where it fell")
+            return False
+        self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, fell_xy))
+        return self._pick_report(index)
 
     def _relook(self, index: int) -> bool:
         """Look again at a brick about to be picked; the grasp is planned from this view.
@@ -317,10 +360,12 @@ class Episode:
     def _pick_report(self, index: int) -> bool:
         """Approach (if out of reach), look again, and pick a reported brick, with a bounded retry."""
         rep = self.result.reports[index]
-        if not self._within_reach(rep.estimated_xy_m):
-            self._approach(rep.estimated_xy_m, self.cfg.arm.pick_distance_m)
+        view = self._pick_views.get(index)
+        xy = view.xy_world_m if view is not None else rep.estimated_xy_m  # the latest sighting
+        if not self._within_reach(xy):
+            self._approach(xy, self.cfg.arm.pick_distance_m)
         if self.faults is not None:
-            self.faults.nudge_brick_near(rep.estimated_xy_m)
+            self.faults.nudge_brick_near(xy)
         if not self._relook(index):
             self._fail(index, rep.area, "not seen again where it was before picking")
             return False
@@ -354,11 +399,7 @@ class Episode:
         if approach:
             self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
         if self.grasp.slipped():
-            # The gripper's object-detection signal: the brick was lost on the way.
-            self.grasp.release()
-            self.arm.set_gripper(self.arm.opening_m)
-            self._fail(index, rep.area, "slipped out of the gripper while carrying")
-            return False
+            raise MotionInterrupted()
         stored = store(self.arm, self.grasp, self._est(), basket_xy, self.cfg.baskets)
         if not stored.success:
             self._fail(index, rep.area, f"store failed: {stored.reason}")
