@@ -99,8 +99,10 @@ def test_ctrl_c_exits_130_and_keeps_what_finished(tmp_path):
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err.decode()
     doc = json.loads((tmp_path / "sweep.json").read_text())
-    assert doc["sweep"]["interrupted"] and doc["sweep"]["not_run"] == [1, 2, 3]
-    assert [r["seed"] for r in doc["rows"]] == [0]
+    # Seed 0 had finished; on a loaded machine a second one may finish before the signal lands.
+    done = [r["seed"] for r in doc["rows"]]
+    assert doc["sweep"]["interrupted"] and 0 in done and len(done) < 4
+    assert sorted(done + doc["sweep"]["not_run"]) == [0, 1, 2, 3]
 
 
 def test_sweep_is_listed_and_its_module_imports_only_click():
