@@ -82,7 +82,8 @@ def main() -> None:
                 if ratios:
                     print(f"   route / oracle: mean {statistics.mean(ratios):.3f}")
                 print(
-                    f"   mission time median {statistics.median(r['summary']['mission_time_s'] for r in rows):.0f} s",
+                    f"   mission time median {statistics.median(r['summary']['mission_time_s'] for r in rows):.0f} s, "
+                    f"real-time factor median {statistics.median(r['summary']['real_time_factor'] for r in rows):.0f}",
                     flush=True,
                 )
     print(f"wall {time.perf_counter() - t0:.0f} s")
