@@ -24,13 +24,17 @@ def depth_buffer_to_metric(depth_buffer: np.ndarray, near_m: float, far_m: float
     return (far_m * near_m / (far_m - (far_m - near_m) * d)).astype(np.float32)
 
 
-def render(client: int, T_world_camera: np.ndarray, camera: CameraConfig) -> tuple[np.ndarray, np.ndarray]:
+def render(
+    client: int, T_world_camera: np.ndarray, camera: CameraConfig, light: dict | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Render RGB and metric depth from a camera pose.
 
     Args:
         client: PyBullet client id.
         T_world_camera: 4x4 pose of the optical frame in the world.
         camera: image size, vertical field of view and clipping planes.
+        light: extra ``getCameraImage`` lighting arguments (``lightDirection``, ...), or None for
+            the renderer's default light (the mission's).
 
     Returns:
         ``(rgb, depth_m)``: uint8 array (H, W, 3) and float32 array (H, W) of depth along the optical
@@ -60,6 +64,7 @@ def render(client: int, T_world_camera: np.ndarray, camera: CameraConfig) -> tup
         renderer=pb.ER_TINY_RENDERER,
         flags=pb.ER_NO_SEGMENTATION_MASK,
         physicsClientId=client,
+        **(light or {}),
     )
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(camera.height_px, camera.width_px, 4)[:, :, :3]
     depth = np.asarray(depth_buffer, dtype=np.float32).reshape(camera.height_px, camera.width_px)

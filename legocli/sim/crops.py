@@ -16,10 +16,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 
 from legocli.config import CameraConfig, Config
-from legocli.sim.camera import depth_buffer_to_metric
+from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 
 
@@ -97,34 +96,7 @@ def render_lit(
     Returns:
         ``(rgb, depth_m)``: uint8 (H, W, 3) and float32 (H, W) depth along the optical axis, metres.
     """
-    eye = T_world_camera[:3, 3]
-    view = pb.computeViewMatrix(
-        cameraEyePosition=eye.tolist(),
-        cameraTargetPosition=(eye + T_world_camera[:3, 2]).tolist(),
-        cameraUpVector=(-T_world_camera[:3, 1]).tolist(),
-        physicsClientId=client,
-    )
-    proj = pb.computeProjectionMatrixFOV(
-        fov=math.degrees(camera.fov_vertical_rad),
-        aspect=camera.width_px / camera.height_px,
-        nearVal=camera.near_m,
-        farVal=camera.far_m,
-        physicsClientId=client,
-    )
-    light = lighting.as_kwargs() if lighting is not None else {}
-    _, _, rgba, depth_buffer, _ = pb.getCameraImage(
-        camera.width_px,
-        camera.height_px,
-        viewMatrix=view,
-        projectionMatrix=proj,
-        renderer=pb.ER_TINY_RENDERER,
-        flags=pb.ER_NO_SEGMENTATION_MASK,
-        physicsClientId=client,
-        **light,
-    )
-    rgb = np.asarray(rgba, dtype=np.uint8).reshape(camera.height_px, camera.width_px, 4)[:, :, :3]
-    depth = np.asarray(depth_buffer, dtype=np.float32).reshape(camera.height_px, camera.width_px)
-    return np.ascontiguousarray(rgb), depth_buffer_to_metric(depth, camera.near_m, camera.far_m)
+    return render(client, T_world_camera, camera, lighting.as_kwargs() if lighting is not None else None)
 
 
 @dataclass(frozen=True)
