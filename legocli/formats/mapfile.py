@@ -23,6 +23,8 @@ from pathlib import Path
 
 from legocli.catalog import NUM_CLASSES, brick
 from legocli.errors import MapFormatError
+from legocli.formats.textfile import decode_utf8 as _decode_utf8
+from legocli.formats.textfile import read_text
 from legocli.planning.graph import Graph, distance_weight, reachable
 
 NUM_AREAS = 4
@@ -264,14 +266,7 @@ def load_map(path: str | Path) -> MapSpec:
         MapFormatError: for a missing or unreadable file (line None), bytes that are not UTF-8
             (the line of the first bad byte) or any format error of :func:`parse_map`.
     """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise MapFormatError(str(path), None, "file not found; expected a map.txt file") from None
-    except OSError as exc:
-        raise MapFormatError(str(path), None, f"cannot read the file: {exc.strerror or exc}") from None
-    return parse_map(decode_utf8(data, str(path)), str(path))
+    return parse_map(read_text(path, MapFormatError, "a map.txt file"), str(path))
 
 
 def decode_utf8(data: bytes, path: str) -> str:
@@ -280,13 +275,7 @@ def decode_utf8(data: bytes, path: str) -> str:
     Raises:
         MapFormatError: at the line of the first byte that is not UTF-8.
     """
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        number = data.count(b"\n", 0, exc.start) + 1
-        raise MapFormatError(
-            path, number, f"expected UTF-8 text, got byte 0x{data[exc.start]:02x} that is not UTF-8"
-        ) from None
+    return _decode_utf8(data, path, MapFormatError)
 
 
 def format_map(spec: MapSpec) -> str:

@@ -29,6 +29,7 @@ from legocli.catalog import NUM_CLASSES, brick
 from legocli.errors import MapFormatError, WorldFormatError
 from legocli.formats.atomic import dumps_json, write_text_atomic
 from legocli.formats.mapfile import NUM_AREAS, MapSpec, parse_map
+from legocli.formats.textfile import read_text
 
 FORMAT_NAME = "legocli-world"
 """Value of the ``format`` key."""
@@ -289,18 +290,7 @@ def load_world(path: str | Path) -> WorldSpec:
         WorldFormatError: for a missing or unreadable file, bytes that are not UTF-8, bad JSON or
             any inconsistency (see :func:`world_from_dict`).
     """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise WorldFormatError(str(path), None, "file not found; expected a world file") from None
-    except OSError as exc:
-        raise WorldFormatError(str(path), None, f"cannot read the file: {exc.strerror or exc}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise WorldFormatError(str(path), line, f"expected UTF-8 text, got byte 0x{data[exc.start]:02x}") from None
+    text = read_text(path, WorldFormatError, "a world file")
     return parse_world(text, path)
 
 
