@@ -14,18 +14,11 @@ import pybullet as pb
 from legocli.config import BaseConfig
 from legocli.formats.urdf_frames import fixed_transform, rigid_ancestor
 from legocli.geometry.transforms import quat_from_yaw, quat_to_matrix, se3
+from legocli.kinematics.names import ARM_JOINT_NAMES as ARM_JOINTS
+from legocli.kinematics.names import FINGER_JOINT_NAMES as FINGER_JOINTS
+from legocli.kinematics.names import WHEEL_JOINT_NAMES as WHEEL_JOINTS
 from legocli.sim.bodies import T_world_frame, com_to_link, native_output_silenced
 
-WHEEL_JOINTS = ("left_wheel_joint", "right_wheel_joint")
-ARM_JOINTS = (
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-)
-FINGER_JOINTS = ("left_finger_joint", "right_finger_joint")
 FINGER_SQUEEZE_FORCE_N = 20.0
 
 
