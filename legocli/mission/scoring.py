@@ -17,11 +17,16 @@ from legocli.geometry.transforms import quat_to_matrix
 from legocli.mission.results import EpisodeResult
 
 
+def true_centre(position_m, orientation_xyzw, brick_class: int) -> np.ndarray:
+    """World position (3,) of a brick's bounding-box centre, whatever pose it rests in."""
+    R = quat_to_matrix(orientation_xyzw)
+    return np.asarray(position_m, dtype=float) + R @ np.array([0.0, 0.0, brick(brick_class).height_m / 2.0])
+
+
 def true_centre_xy(position_m, orientation_xyzw, brick_class: int) -> tuple[float, float]:
     """World xy of a brick's bounding-box centre (whatever pose it rests in)."""
-    R = quat_to_matrix(orientation_xyzw)
-    centre = np.asarray(position_m) + R @ np.array([0.0, 0.0, brick(brick_class).height_m / 2.0])
-    return float(centre[0]), float(centre[1])
+    c = true_centre(position_m, orientation_xyzw, brick_class)
+    return float(c[0]), float(c[1])
 
 
 def basket_containing(position_m, baskets_xy, inner_size_m: float, wall_height_m: float) -> int | None:
@@ -78,8 +83,7 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
             row["true_xy"] = list(true_centre_xy(b.position_m, b.orientation_xyzw, b.brick_class))
             if with_baskets and bi < len(result.final_bricks):
                 final = result.final_bricks[bi]
-                R = quat_to_matrix(final["orientation_xyzw"])
-                centre = np.asarray(final["position"]) + R @ np.array([0.0, 0.0, brick(b.brick_class).height_m / 2])
+                centre = true_centre(final["position"], final["orientation_xyzw"], b.brick_class)
                 row["delivered_basket"] = basket_containing(
                     centre, baskets_xy, basket_cfg.inner_size_m, basket_cfg.wall_height_m
                 )
