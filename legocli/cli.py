@@ -28,6 +28,30 @@ def error_line(message: object) -> str:
     return f"legocli: error: {printable}"
 
 
+EXIT_INTERRUPTED = 130
+
+
+def run_reporting_errors(fn, writing: str, **options):
+    """Run a command body: a LegoError or an unwritable file is one line on stderr and exit 2,
+    Ctrl-C exits 130. Returns what ``fn`` returns.
+
+    Args:
+        fn: the command body, called with ``options``.
+        writing: what the command writes, for the message of an ``OSError`` ("the outputs").
+    """
+    try:
+        return fn(**options)
+    except LegoError as err:
+        click.echo(error_line(err), err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except OSError as err:
+        click.echo(error_line(f"cannot write {writing}: {err}"), err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        click.echo("legocli: interrupted", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+
+
 def _fail(err: LegoError) -> None:
     click.echo(error_line(err), err=True)
     sys.exit(EXIT_BAD_INPUT)

@@ -7,13 +7,9 @@ done, 2 bad input (a :class:`~legocli.errors.LegoError`, e.g. missing weights), 
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
-
-EXIT_BAD_INPUT = 2
-EXIT_INTERRUPTED = 130
 
 
 def _default_out(name: str) -> Path:
@@ -23,21 +19,10 @@ def _default_out(name: str) -> Path:
 
 
 def _run_reporting_errors(fn, **options) -> None:
-    """Run a command body; a LegoError or an unwritable file is one line on stderr and exit 2."""
-    from legocli.cli import error_line
-    from legocli.errors import LegoError
+    """Run a command body with the CLI's one-line errors (see ``legocli.cli.run_reporting_errors``)."""
+    from legocli.cli import run_reporting_errors
 
-    try:
-        fn(**options)
-    except LegoError as err:
-        click.echo(error_line(err), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except OSError as err:
-        click.echo(error_line(f"cannot write the outputs: {err}"), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
-        click.echo("legocli: interrupted", err=True)
-        sys.exit(EXIT_INTERRUPTED)
+    run_reporting_errors(fn, "the outputs", **options)
 
 
 def _progress(console):

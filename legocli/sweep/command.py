@@ -18,7 +18,6 @@ import click
 
 EXIT_DONE = 0
 EXIT_SEED_FAILED = 1
-EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 DEFAULT_TIMEOUT_S = 600.0
 DEFAULT_EPISODE = "legocli.sweep.episode:run_seed"
@@ -221,20 +220,9 @@ def sweep_command(**options) -> None:
     exceeds --episode-timeout is recorded with its error and the `legocli run` command that
     reproduces it. Ctrl-C stops the sweep and keeps what finished; --resume goes on from there.
     """
-    from legocli.errors import LegoError
+    from legocli.cli import run_reporting_errors
 
-    try:
-        code = _sweep(**options)
-    except LegoError as err:
-        click.echo(_error_line(err), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except OSError as err:
-        click.echo(_error_line(f"cannot write the sweep's files: {err}"), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
-        click.echo("legocli: interrupted", err=True)
-        sys.exit(EXIT_INTERRUPTED)
-    sys.exit(code)
+    sys.exit(run_reporting_errors(_sweep, "the sweep's files", **options))
 
 
 def _sweep(
