@@ -18,6 +18,9 @@ from legocli.sim.scene import Scene
 from legocli.trace.state import KinematicState, quat_multiply, quat_rotate
 
 _AREA_RGBA = (0.15, 0.3, 0.8, 1.0)
+SCAN_EVERY = 6
+"""Samples between two reads of every brick; a brick seen moving is read at every sample until it has
+rested for this many samples. At the trace's 30 Hz a brick that starts to move is caught within 0.2 s."""
 
 
 def _offsets(client: int, bodies: list[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -60,11 +63,17 @@ def _compose(p, q, t_off, q_off) -> tuple[tuple[float, float, float], tuple[floa
 class StateCapture:
     """Reads :class:`KinematicState` samples of one scene (robot added); build once, call every sample.
 
+    Bricks at rest are not read at every call (see :data:`SCAN_EVERY`): most of them stay put for
+    the whole run, and reading them was most of a sample's cost.
+
     Args:
         scene: the episode's scene.
+        scan_every: calls between two reads of every brick (1: read all of them every call).
     """
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, scan_every: int = SCAN_EVERY) -> None:
+        if scan_every < 1:
+            raise ValueError(f"scan_every must be at least 1, got {scan_every!r}")
         robot = scene.robot
         if robot is None:
             raise ValueError("the scene has no robot")
@@ -86,6 +95,9 @@ class StateCapture:
         self._brick_raw: list = [None] * len(self._bricks)
         self._brick_frames: list = [None] * len(self._bricks)
         self._brick_poses: tuple[np.ndarray, np.ndarray] | tuple[None, None] = (None, None)
+        self._scan_every = scan_every
+        self._calls = 0
+        self._moving: dict[int, int] = {}  # brick index -> calls left before it counts as resting again
 
     def __call__(self, scene: Scene) -> KinematicState:
         """The scene's current true state (the brick arrays are the same objects while no brick moves).
@@ -100,13 +112,20 @@ class StateCapture:
         if self._bricks:
             # PyBullet hands back identical numbers for a brick at rest, so only moved ones are converted,
             # and the arrays stay the same objects while none moved.
+            scan = self._calls % self._scan_every == 0
+            self._calls += 1
             changed = False
-            for k, b in enumerate(self._bricks):
-                raw = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+            for k in range(len(self._bricks)) if scan else list(self._moving):
+                raw = pb.getBasePositionAndOrientation(self._bricks[k], physicsClientId=c)
                 if raw != self._brick_raw[k]:
                     self._brick_raw[k] = raw
                     self._brick_frames[k] = _compose(*raw, *self._brick_off[k])
+                    self._moving[k] = self._scan_every
                     changed = True
+                elif k in self._moving:
+                    self._moving[k] -= 1
+                    if self._moving[k] <= 0:
+                        del self._moving[k]
             if changed:
                 self._brick_poses = (
                     np.array([f[0] for f in self._brick_frames]),

@@ -168,6 +168,24 @@ class TfEncoder:
             raise ValueError(f"expected (S, {self.count}, 3) and (S, {self.count}, 4), got {t.shape} and {q.shape}")
         return self._t.fill_many(times_ns, np.concatenate([t, q], axis=2))
 
+    def encode_packed(self, times_ns: Sequence[int], values: np.ndarray) -> list[bytes]:
+        """Like :meth:`encode_many` with translations and rotations side by side: (S, N, 7)."""
+        return self._t.fill_many(times_ns, values)
+
+
+_TRANSFORMS_HEAD = b'{"transforms":['
+_TRANSFORMS_TAIL = b"]}"
+
+
+def join_transforms(first: bytes, second: bytes) -> bytes:
+    """One ``foxglove.FrameTransforms`` message holding the transforms of two encoded ones (as :class:`TfEncoder`
+    writes them), so transforms of one instant share a message."""
+    if not (first.startswith(_TRANSFORMS_HEAD) and second.startswith(_TRANSFORMS_HEAD)):
+        raise ValueError("not a FrameTransforms message of TfEncoder")
+    if not (first.endswith(_TRANSFORMS_TAIL) and second.endswith(_TRANSFORMS_TAIL)):
+        raise ValueError("not a FrameTransforms message of TfEncoder")
+    return first[: -len(_TRANSFORMS_TAIL)] + b"," + second[len(_TRANSFORMS_HEAD) :]
+
 
 class JointStatesEncoder:
     """Formats ``foxglove.JointStates`` messages (positions only) for a fixed list of joints."""

@@ -110,6 +110,7 @@ class Recorder:
         self._plans = 0
         self._last_bricks: np.ndarray | None = None
         self._last_brick_source: object = None
+        self._brick_encoders: dict[tuple[int, ...], msg.TfEncoder] = {}
         self._pending: list[tuple[int, KinematicState, Sequence[float]]] = []
         self._joint_frames = joint_frames(urdf_path)
         self._trees: dict[tuple[str, ...], tuple[JointTree, msg.TfEncoder]] = {}
@@ -198,34 +199,44 @@ class Recorder:
         poses = self.writer.base_pose_messages(times, np.array([e for _, _, e in samples], dtype=float))
         write = self.writer.write_encoded
         for k, t in enumerate(times):
-            write("/tf", t, tf[k])
+            s = states[k]
+            frames = tf[k]
+            if s.brick_positions_m is not None and s.brick_quats_xyzw is not None:
+                moved = self._moved_bricks(t, s.brick_positions_m, s.brick_quats_xyzw)
+                if moved is not None:
+                    # The bricks that moved share the sample's /tf message: one message per instant.
+                    frames = msg.join_transforms(frames, moved)
+            write("/tf", t, frames)
             write("/joint_states", t, joints[k])
             write("/base/pose", t, poses[k])
-            s = states[k]
-            if s.brick_positions_m is not None and s.brick_quats_xyzw is not None:
-                self._bricks(t, s.brick_positions_m, s.brick_quats_xyzw)
 
     def _bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> None:
+        """``/tf`` of the bricks that moved since they were last written, as a message of its own."""
+        moved = self._moved_bricks(time_ns, positions_m, quats_xyzw)
+        if moved is not None:
+            self.writer.write_encoded("/tf", time_ns, moved)
+
+    def _moved_bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> bytes | None:
+        """Encoded ``world -> brick_<i>`` transforms of the bricks that moved, or None when none did."""
         # A capture that found every brick at rest hands back the very arrays it gave last time.
         if positions_m is self._last_brick_source:
-            return
+            return None
         self._last_brick_source = positions_m
         data = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
         last = self._last_bricks
         if last is None or last.shape != data.shape:
-            moved = np.arange(len(data))
+            moved = tuple(range(len(data)))
             self._last_bricks = data.copy()
         else:
-            change = np.abs(data - last)
-            if change.max() <= BRICK_MOVED_M:
-                return
-            moved = np.flatnonzero(change.max(axis=1) > BRICK_MOVED_M)
-            last[moved] = data[moved]
-        children = tuple(brick_frame(int(i)) for i in moved)
-        encoded = self.writer.tf_encoder(("world",) * len(moved), children).encode_many(
-            [time_ns], data[None, moved, :3], data[None, moved, 3:]
-        )
-        self.writer.write_encoded("/tf", time_ns, encoded[0])
+            moved = tuple(np.flatnonzero(np.abs(data - last).max(axis=1) > BRICK_MOVED_M).tolist())
+            if not moved:
+                return None
+            last[list(moved)] = data[list(moved)]
+        encoder = self._brick_encoders.get(moved)
+        if encoder is None:
+            children = tuple(brick_frame(i) for i in moved)
+            encoder = self._brick_encoders[moved] = self.writer.tf_encoder(("world",) * len(moved), children)
+        return encoder.encode_packed([time_ns], data[None, list(moved), :])[0]
 
     # --- mission moments --------------------------------------------------------------------
     def on_event(self, event) -> None:
