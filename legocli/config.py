@@ -8,7 +8,8 @@ Fault profiles (``--faults``, :data:`FAULT_PROFILES`): ``none`` (the default) in
 every 10 s (slip), a pose sensor with extra noise of 1 cm / 10 mrad and a bias of up to 1 cm /
 10 mrad, camera images with noise (3 gray levels, 0.5 mm of depth), a 3-pixel blur, light colour
 changing by up to 20 % and a 30 % lighting gradient, a grasp that slips with probability 0.2 % per
-second of carrying (a few % of the bricks), and one approach in five nudging its brick by up to 2 cm and 0.2 rad;
+second of carrying (a few % of the bricks), one approach in five nudging its brick by up to 2 cm and 0.2 rad,
+and one drop in ten released early, 0.25 m from the basket's centre, so the brick lands on the floor beside it;
 ``harsh`` doubles most of that, for testing the recovery.
 """
 
@@ -141,6 +142,9 @@ class VisionConfig:
     # another viewpoint before deciding.
     second_look_confidence: float = 0.9
     second_look_turn_rad: float = 0.15
+    # Drop check (perception.dropcheck): how much closer a pixel must come, and how many of them.
+    drop_check_min_rise_m: float = 0.004
+    drop_check_min_px: int = 20
 
 
 @dataclass(frozen=True)
@@ -204,6 +208,9 @@ class FaultConfig:
         grasp_slip_per_s: probability per second of carrying that the grasp slips, < 1.
         nudge_probability: probability that the target brick is nudged during the approach.
         nudge_distance_m, nudge_yaw_rad: size of a nudge.
+        early_release_probability: probability that the gripper opens early on its way over a
+            basket, so the brick falls beside it (the drop check must notice), < 1.
+        early_release_distance_m: how far from the basket's centre it then opens, metres.
     """
 
     profile: str = "none"
@@ -223,6 +230,8 @@ class FaultConfig:
     nudge_probability: float = 0.0
     nudge_distance_m: float = 0.0
     nudge_yaw_rad: float = 0.0
+    early_release_probability: float = 0.0
+    early_release_distance_m: float = 0.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -239,7 +248,7 @@ class FaultConfig:
             raise ConfigError("faults.wheel_friction_scale_min must be > 0 and <= wheel_friction_scale_max")
         if not isinstance(self.blur_kernel_px, int) or self.blur_kernel_px % 2 == 0:
             raise ConfigError(f"faults.blur_kernel_px must be an odd whole number, got {self.blur_kernel_px!r}")
-        for name in ("grasp_slip_per_s", "nudge_probability", "light_gradient"):
+        for name in ("grasp_slip_per_s", "nudge_probability", "light_gradient", "early_release_probability"):
             if getattr(self, name) >= 1:
                 raise ConfigError(f"faults.{name} must be below 1, got {getattr(self, name)!r}")
 
@@ -253,8 +262,8 @@ FAULT_PROFILES: dict[str, FaultConfig] = {
     "none": FaultConfig(),
     # A robot having a bad day: wheel friction dropping to 60 % at random every ~10 s, a pose sensor
     # with twice the noise and a 1 cm / 10 mrad bias, noisy, slightly blurred images under changing
-    # light, a grasp that slips 1 % of the carrying seconds, and one approach in five nudging its
-    # brick by 2 cm.
+    # light, a grasp that slips 0.2 % of the carrying seconds, one approach in five nudging its
+    # brick by 2 cm, and one drop in ten let go early, beside the basket.
     "default": FaultConfig(
         profile="default",
         wheel_friction_scale_min=0.6,
@@ -272,6 +281,8 @@ FAULT_PROFILES: dict[str, FaultConfig] = {
         nudge_probability=0.2,
         nudge_distance_m=0.02,
         nudge_yaw_rad=0.2,
+        early_release_probability=0.1,
+        early_release_distance_m=0.25,
     ),
     # Everything worse: for testing the recovery, not for judging a strategy.
     "harsh": FaultConfig(
@@ -291,6 +302,8 @@ FAULT_PROFILES: dict[str, FaultConfig] = {
         nudge_probability=0.5,
         nudge_distance_m=0.04,
         nudge_yaw_rad=0.4,
+        early_release_probability=0.3,
+        early_release_distance_m=0.25,
     ),
 }
 """Named fault profiles for ``--faults``."""
@@ -326,6 +339,8 @@ class MissionConfig:
     relook_radius_m: float = 0.06
     slip_backup_m: float = 0.3
     slip_search_m: float = 0.4
+    # Drops of one brick (the first included): a drop seen to miss its basket is picked up again.
+    max_drop_attempts: int = 2
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from legocli.mission.look import Eyes, LookResult, Seen, in_area, with_probabili
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport, EpisodeResult, Event
 from legocli.mission.seeds import EPISODE_STREAM, FAULT_STREAM, child_rng
+from legocli.perception.dropcheck import check_drop
 from legocli.planning.stops import clear_stop_pose
 from legocli.planning.turn_drive_turn import stop_pose_facing
 from legocli.sim.faults import FaultInjector
@@ -44,6 +45,7 @@ class Episode:
         self.recorder_factory = recorder_factory
         self.recorder = None
         self._pick_views: dict[int, Seen] = {}
+        self._drops: dict[int, int] = {}  # report index -> drops so far
         self.map = map_spec
         self.world = world
         self.seed = seed
@@ -312,13 +314,13 @@ class Episode:
         self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, fell_xy))
         return self._pick_report(index)
 
-    def _relook(self, index: int) -> bool:
+    def _relook(self, index: int, match_class: bool = True) -> bool:
         """Look again at a brick about to be picked; the grasp is planned from this view.
 
         The brick may have been pushed since the area was explored, and a fresh look from where the
         base stands now measures it in the same frame the arm will use (a biased pose estimate then
         cancels out). The report (OUTPUT.txt) keeps what exploration found. Returns False when no
-        brick of its class is seen near where it was.
+        brick of its class (of any class, without ``match_class``) is seen near where it was.
         """
         rep = self.result.reports[index]
         last = self._pick_views.get(index)
@@ -327,7 +329,7 @@ class Episode:
         near = [
             s
             for s in look.seen
-            if s.class_index == rep.estimated_class
+            if (s.class_index == rep.estimated_class or not match_class)
             and math.dist(s.xy_world_m, expected) <= self.cfg.mission.relook_radius_m
         ]
         if not near:
@@ -357,8 +359,10 @@ class Episode:
             return plan_measured_grasp(xy, closing_yaw, width, top, self.cfg.arm)
         return plan_grasp(xy, yaw, rep.estimated_class, pose, self.cfg.arm)
 
-    def _pick_report(self, index: int) -> bool:
-        """Approach (if out of reach), look again, and pick a reported brick, with a bounded retry."""
+    def _pick_report(self, index: int, match_class: bool = True) -> bool:
+        """Approach (if out of reach), look again, and pick a reported brick, with a bounded retry.
+
+        ``match_class``: the brick seen again must be of its reported class (see :meth:`_relook`)."""
         rep = self.result.reports[index]
         view = self._pick_views.get(index)
         xy = view.xy_world_m if view is not None else rep.estimated_xy_m  # the latest sighting
@@ -366,7 +370,7 @@ class Episode:
             self._approach(xy, self.cfg.arm.pick_distance_m)
         if self.faults is not None:
             self.faults.nudge_brick_near(xy)
-        if not self._relook(index):
+        if not self._relook(index, match_class):
             self._fail(index, rep.area, "not seen again where it was before picking")
             return False
         rep = self.result.reports[index]
@@ -378,7 +382,7 @@ class Episode:
             # pushed the brick), grasp again.
             self.event("retry", f"area {area}: {picked.reason}; re-localizing and trying again", area)
             self.loop.relocalize(self.cfg.base.arrival_check_time_s)
-            if not self._relook(index):
+            if not self._relook(index, match_class):
                 self._fail(index, area, f"not seen again after a failed grasp ({picked.reason})")
                 return False
             picked = pick(self.arm, self.grasp, self._est(), self._grasp_plan(index))
@@ -393,22 +397,76 @@ class Episode:
         return True
 
     def _store_report(self, index: int, approach: bool) -> bool:
-        """Drop the held brick into the basket of its estimated class (driving there if asked)."""
+        """Drop the held brick into the basket of its estimated class (driving there if asked), and
+        check with the camera that it landed there; a brick seen beside the basket is picked up
+        and dropped again, at most ``mission.max_drop_attempts`` drops in all."""
         rep = self.result.reports[index]
         basket_xy = self.map.baskets_xy[rep.estimated_class]
         if approach:
             self._approach(basket_xy, self.cfg.arm.basket_stop_distance_m)
         if self.grasp.slipped():
             raise MotionInterrupted()
-        stored = store(self.arm, self.grasp, self._est(), basket_xy, self.cfg.baskets)
+        est = self._est()
+        perturb = self.faults.perturb_image if self.faults is not None else None
+        before_m, _ = self.eyes.upper_depth(self.scene, est, perturb)
+        release_xy = self.faults.release_point(basket_xy, est[:2]) if self.faults is not None else basket_xy
+        stored = store(self.arm, self.grasp, est, basket_xy, self.cfg.baskets, release_xy)
         if not stored.success:
             self._fail(index, rep.area, f"store failed: {stored.reason}")
             return False
-        self.result.reports[index] = replace(
-            rep, arm_time_s=round((rep.arm_time_s or 0.0) + stored.duration_s, 6), outcome="stored"
+        self._drops[index] = self._drops.get(index, 0) + 1
+        after_m, T_world_upper_est = self.eyes.upper_depth(self.scene, self._est(), perturb)
+        v = self.cfg.vision
+        check = check_drop(
+            before_m,
+            after_m,
+            self.eyes.upper_model,
+            T_world_upper_est,
+            basket_xy,
+            self.cfg.baskets.inner_size_m,
+            v.drop_check_min_rise_m,
+            v.drop_check_min_px,
         )
-        self.event("dropped", f"class {rep.estimated_class} dropped into its basket", rep.area)
-        return True
+        rep = self.result.reports[index]
+        arm_time = round((rep.arm_time_s or 0.0) + stored.duration_s, 6)
+        if check.landed == "in_basket":
+            self.result.reports[index] = replace(rep, arm_time_s=arm_time, outcome="stored")
+            self.event("dropped", f"class {rep.estimated_class} dropped into its basket (seen there)", rep.area)
+            return True
+        self.result.reports[index] = replace(rep, arm_time_s=arm_time)
+        if check.landed == "not_seen":
+            self._fail(index, rep.area, "dropped, but not seen in its basket or beside it")
+            return False
+        x, y = check.outside_xy_world_m
+        self.event("missed", f"class {rep.estimated_class} landed beside its basket near ({x:.3f}, {y:.3f})", rep.area)
+        if self._drops[index] >= self.cfg.mission.max_drop_attempts:
+            self._fail(index, rep.area, f"landed beside its basket {self._drops[index]} time(s)")
+            return False
+        return self._pick_up_missed(index, (x, y))
+
+    def _pick_up_missed(self, index: int, near_xy: tuple[float, float]) -> bool:
+        """A brick that landed beside its basket: find it near where the drop check saw it, pick it
+        up and drop it again (bounded by :meth:`_store_report`'s count of drops)."""
+        rep = self.result.reports[index]
+        basket_xy = self.map.baskets_xy[rep.estimated_class]
+        b = self.cfg.baskets
+        half = b.inner_size_m / 2.0 + b.wall_thickness_m
+        look = self._look(self._est())
+        # Any class: the drop check saw the brick arrive there, and beside a wall it may look different.
+        found = [
+            s
+            for s in look.seen
+            if math.dist(s.xy_world_m, near_xy) < self.cfg.mission.slip_search_m
+            # Seen from above, the basket's own walls look like a brick: nothing on it counts.
+            and max(abs(s.xy_world_m[0] - basket_xy[0]), abs(s.xy_world_m[1] - basket_xy[1])) > half
+        ]
+        if not found:
+            self._fail(index, rep.area, "landed beside its basket; not found there")
+            return False
+        self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, near_xy))
+        if not self._pick_report(index, match_class=False):
+            return False
+        return self._store_report(index, approach=not self._within_reach(basket_xy))
 
     def _fail(self, index: int, area: int, reason: str) -> None:
         self.result.reports[index] = replace(self.result.reports[index], outcome=reason)

@@ -67,6 +67,16 @@ class Eyes:
         # at the first look in the middle of the mission clock.
         all_templates()
 
+    def upper_depth(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None):
+        """The upper camera's depth image (metres) and its estimated pose (4x4), without detection.
+
+        For comparisons of two views from one parked pose (the drop check); ``perturb`` as in :meth:`look`.
+        """
+        rgb, depth = render(scene.client, scene.robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
+        if perturb is not None:
+            rgb, depth = perturb(rgb, depth)
+        return depth, se3_from_se2(*est_pose) @ self.T_base_upper
+
     def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None, lower: bool = True) -> LookResult:
         """Capture both cameras and detect bricks in the upper image.
 

@@ -139,12 +139,23 @@ def _grip(arm: ArmDriver, grasp: Grasp, plan: GraspPlan) -> bool:
 
 
 def store(
-    arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], basket_xy_m, baskets: BasketConfig
+    arm: ArmDriver,
+    grasp: Grasp,
+    est_pose: tuple[float, float, float],
+    basket_xy_m,
+    baskets: BasketConfig,
+    release_xy_m=None,
 ) -> ArmOutcome:
-    """Bring the held brick over the basket, open, detach, and fold back to carry."""
+    """Bring the held brick over the basket, open, detach, and fold back to carry.
+
+    ``release_xy_m`` is where the gripper actually opens (world x, y, metres), the basket's centre
+    unless a fault makes it open early; whether the brick landed in the basket is for the drop
+    check to find out, not for this function to assume.
+    """
     t0 = arm.loop.mission_time_s
     T_world_base = se3_from_se2(*est_pose)
-    above = _to_base(T_world_base, basket_xy_m, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
+    where = basket_xy_m if release_xy_m is None else release_xy_m
+    above = _to_base(T_world_base, where, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
     # Any gripper yaw will do over a basket: try a few, nearest the current wrist first.
     ok = any(arm.move_tcp(above, yaw).success for yaw in (0.0, math.pi / 4, -math.pi / 4, math.pi / 2))
     if not ok:

@@ -2,7 +2,8 @@
 
 A :class:`FaultInjector` perturbs one run: it changes the drive wheels' friction at random times
 (wheel slip), biases and adds noise to pose-sensor readings, degrades camera images (noise, blur,
-lighting), lets a carried brick slip out of the gripper, and nudges a brick before a pick. It is
+lighting), lets a carried brick slip out of the gripper, nudges a brick before a pick, and opens the
+gripper short of a basket. It is
 the world misbehaving, so it may read ground truth (which body is the brick near a point); the
 robot only ever sees the consequences.
 
@@ -31,11 +32,13 @@ from legocli.sim.grasp import Grasp
 from legocli.sim.robot import SimRobot
 from legocli.sim.scene import Scene
 
-FAULT_KINDS = ("wheel_friction", "pose_bias", "camera", "grasp_slip", "brick_nudge")
+FAULT_KINDS = ("wheel_friction", "pose_bias", "camera", "grasp_slip", "brick_nudge", "early_release")
 """Values of :attr:`InjectedFault.kind`."""
 NUDGE_DIRECTIONS = 8
 """Directions tried (from the drawn one, in steps of 45 degrees) for a nudge that overlaps nothing."""
 _POSE_BLOCK = 4096
+EARLY_RELEASE_ANGLE_RAD = math.atan2(4.0, 3.0)
+"""Angle between the line from a basket to the robot and the direction of an early release."""
 
 
 @dataclass(frozen=True)
@@ -82,7 +85,10 @@ class FaultInjector:
         self.grasp = grasp
         self.records: list[InjectedFault] = []
         self.time_s = 0.0
-        self._wheel_rng, self._pose_rng, self._camera_rng, self._grasp_rng, self._nudge_rng = rng.spawn(5)
+        # One stream per kind; spawning a sixth leaves the first five as they were.
+        streams = rng.spawn(6)
+        self._wheel_rng, self._pose_rng, self._camera_rng, self._grasp_rng, self._nudge_rng = streams[:5]
+        self._release_rng = streams[5]
         c = robot.client
         self._wheel_friction = [pb.getDynamicsInfo(robot.body, j, physicsClientId=c)[1] for j in robot.wheels]
         self._next_friction_change_s = self._draw_friction_interval()
@@ -276,6 +282,36 @@ class FaultInjector:
                 return True
         pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
         return False
+
+    def release_point(self, basket_xy_m: tuple[float, float], base_xy_m: tuple[float, float]) -> tuple[float, float]:
+        """Where the gripper opens for a drop: over the basket, or (with the profile's probability)
+        ``early_release_distance_m`` from its centre, as a gripper opening early on its way would.
+
+        The early point is to one side (drawn) of the line from the basket to the robot, 53 degrees
+        off it: clear of the basket's walls and inside the upper camera's view, so the robot can see
+        where the brick went.
+
+        Args:
+            basket_xy_m: the basket's centre (world x, y, metres).
+            base_xy_m: where the robot stands (world x, y, metres).
+        """
+        f = self.faults
+        if f.early_release_probability <= 0 or f.early_release_distance_m <= 0:
+            return basket_xy_m
+        rng = self._release_rng
+        happens = rng.random() < f.early_release_probability
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        if not happens:
+            return basket_xy_m
+        towards_robot = math.atan2(base_xy_m[1] - basket_xy_m[1], base_xy_m[0] - basket_xy_m[0])
+        heading = towards_robot + side * EARLY_RELEASE_ANGLE_RAD
+        d = f.early_release_distance_m
+        point = (basket_xy_m[0] + d * math.cos(heading), basket_xy_m[1] + d * math.sin(heading))
+        self._record(
+            "early_release",
+            f"gripper opened {d:.3f} m from the basket's centre at ({basket_xy_m[0]:.2f}, {basket_xy_m[1]:.2f})",
+        )
+        return point
 
     def nudge_brick_near(self, xy_world_m: tuple[float, float]) -> bool:
         """:meth:`nudge_brick` of the brick nearest a world point (e.g. the grasp target)."""

@@ -1,0 +1,160 @@
+"""Did a dropped brick land in its basket? A before/after comparison of the upper camera's depth.
+
+The robot looks at the basket from its parked pose just before it opens the gripper and again once
+the arm is back in its carrying pose. Whatever is new in the scene is closer to the camera than
+what was there before (a brick on the basket's floor, or on the ground beside it), so the pixels
+whose depth shrank by more than a few millimetres are the dropped brick. Back-projected through
+the robot's *estimated* camera pose, they fall inside the basket's inner square (from the map, not
+from the simulator) or outside it. Comparing two images from the same pose makes the test blind
+to what the basket already holds and to the basket's own walls, which single-image brick detection
+takes for a brick.
+
+The base is braked while the arm works, but a wide lateral swing of the arm still turns it by up to
+a few tens of milliradians, which shifts the image by several pixels: the before image is first
+registered to the after one on the basket's rim (its walls stand 10 cm above the floor), found in
+both as the largest blob that high, and the rigid motion of its bounding square is undone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from legocli.perception.camera import CameraModel
+
+LANDED = ("in_basket", "outside", "not_seen")
+"""Values of :attr:`DropCheck.landed`."""
+RIM_MIN_HEIGHT_M = 0.07
+"""Pixels this far above the floor are the basket's walls (10 cm); no brick stands that high."""
+FLOOR_PERCENTILE = 95
+"""The floor's depth is this percentile of the image's depths (the floor fills most of the view)."""
+
+
+def _rim(depth_m: np.ndarray):
+    """Mask of the pixels at rim height and the minimum-area rectangle of the largest blob of them."""
+    floor_m = float(np.percentile(depth_m, FLOOR_PERCENTILE))
+    mask = ((floor_m - depth_m) > RIM_MIN_HEIGHT_M).astype(np.uint8)
+    contours = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)[0]
+    if not contours:
+        return mask, None
+    return mask, cv2.minAreaRect(max(contours, key=cv2.contourArea))
+
+
+def _inside_rect(u_px: np.ndarray, v_px: np.ndarray, rect) -> np.ndarray:
+    """Whether image points lie inside an OpenCV rotated rectangle ``((cx, cy), (w, h), angle_deg)``."""
+    (cx, cy), (w, h), angle_deg = rect
+    a = math.radians(angle_deg)
+    du, dv = u_px - cx, v_px - cy
+    along = du * math.cos(a) + dv * math.sin(a)
+    across = -du * math.sin(a) + dv * math.cos(a)
+    return (np.abs(along) <= w / 2.0) & (np.abs(across) <= h / 2.0)
+
+
+def register_on_rim(before_m: np.ndarray, after_m: np.ndarray) -> np.ndarray:
+    """The before depth image moved onto the after one by the rigid image motion of the basket's rim.
+
+    A square's rectangle gives its angle modulo 90 degrees and OpenCV's angle sign convention is
+    easy to get backwards, so both signs of the smallest turn are tried and the one whose rim
+    overlaps best is kept. Pixels with nothing mapped onto them get depth 0 (never "new").
+    Without a rim in both images the before image is returned as it is.
+    """
+    mask_b, rect_b = _rim(before_m)
+    mask_a, rect_a = _rim(after_m)
+    if rect_b is None or rect_a is None:
+        return before_m
+    h, w = before_m.shape
+    turn_deg = (rect_a[2] - rect_b[2] + 45.0) % 90.0 - 45.0
+    best = None
+    for angle in (turn_deg, -turn_deg):
+        M = cv2.getRotationMatrix2D(rect_b[0], angle, 1.0)
+        M[:, 2] += np.subtract(rect_a[0], rect_b[0])
+        mismatch = int((cv2.warpAffine(mask_b, M, (w, h), flags=cv2.INTER_NEAREST) != mask_a).sum())
+        if best is None or mismatch < best[0]:
+            best = (mismatch, M)
+    return cv2.warpAffine(
+        before_m.astype(np.float32), best[1], (w, h), flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT
+    )
+
+
+@dataclass(frozen=True)
+class DropCheck:
+    """What the before/after comparison saw.
+
+    Attributes:
+        landed: ``in_basket`` (new pixels inside the basket's inner square), ``outside`` (new
+            pixels only outside it) or ``not_seen`` (nothing new in view).
+        inside_px, outside_px: new pixels inside and outside the inner square.
+        outside_xy_world_m: centroid of the new pixels outside the basket (world x, y, metres),
+            where to look for a brick that missed; None when there are none.
+    """
+
+    landed: str
+    inside_px: int
+    outside_px: int
+    outside_xy_world_m: tuple[float, float] | None
+
+
+def check_drop(
+    depth_before_m: np.ndarray,
+    depth_after_m: np.ndarray,
+    camera: CameraModel,
+    T_world_camera_est: np.ndarray,
+    basket_xy_m: tuple[float, float],
+    inner_size_m: float,
+    min_rise_m: float = 0.004,
+    min_pixels: int = 20,
+) -> DropCheck:
+    """Compare depth images taken before and after a drop, from one camera pose.
+
+    Args:
+        depth_before_m, depth_after_m: (H, W) depth along the optical axis, metres.
+        camera: the camera's intrinsics.
+        T_world_camera_est: 4x4 estimated pose of the optical frame in the world.
+        basket_xy_m: the basket's centre (world x, y, metres; from the map).
+        inner_size_m: side of the basket's inner square, metres (the baskets are axis-aligned).
+            Both are used only when the rim is not in view; otherwise inside means inside the rim
+            as the after image shows it.
+        min_rise_m: how much closer to the camera a pixel must come to count as new, metres; above
+            the depth noise and below the thinnest brick (9.6 mm lying flat).
+        min_pixels: fewest new pixels that make a brick (after removing isolated specks).
+
+    Raises:
+        ValueError: when the two images differ in shape.
+    """
+    before = np.asarray(depth_before_m, dtype=np.float64)
+    after = np.asarray(depth_after_m, dtype=np.float64)
+    if before.shape != after.shape:
+        raise ValueError(f"depth images differ in shape: {before.shape} and {after.shape}")
+    before = register_on_rim(before, after).astype(np.float64)
+    floor_m = float(np.percentile(after, FLOOR_PERCENTILE))
+    # New and below rim height: what is left of the walls after registration does not count.
+    new = (((before - after) > min_rise_m) & ((floor_m - after) < RIM_MIN_HEIGHT_M)).astype(np.uint8)
+    # An opening removes one-pixel specks: noise, and edges that moved by a pixel if the base crept.
+    new = cv2.morphologyEx(new, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    v, u = np.nonzero(new)
+    if len(u) == 0:
+        return DropCheck("not_seen", 0, 0, None)
+    points = camera.backproject_pixels(u.astype(float), v.astype(float), after[v, u], T_world_camera_est)
+    _, rim = _rim(after)
+    if rim is not None:
+        # Inside the rim as the image shows it: right even when the pose estimate is off by the creep.
+        inside = _inside_rect(u, v, rim)
+    else:
+        half = inner_size_m / 2.0
+        inside = (np.abs(points[:, 0] - basket_xy_m[0]) <= half) & (np.abs(points[:, 1] - basket_xy_m[1]) <= half)
+    n_in, n_out = int(inside.sum()), int((~inside).sum())
+    outside_xy = None
+    if n_out:
+        centre = points[~inside, :2].mean(axis=0)
+        if all(math.isfinite(c) for c in centre):
+            outside_xy = (float(centre[0]), float(centre[1]))
+    if n_in >= min_pixels:
+        landed = "in_basket"
+    elif n_out >= min_pixels and outside_xy is not None:
+        landed = "outside"
+    else:
+        landed = "not_seen"
+    return DropCheck(landed, n_in, n_out, outside_xy)
