@@ -2,8 +2,9 @@
 
 Usage: python benchmarks/bench_trace.py [--assignment 3] [--seed 0] [--repeats 3]
 
-Prints the trace size and the median wall time (episode plus writing its outputs) of both
-variants, and the overhead ratio (target: trace <= 10 MB, overhead <= 10 %).
+Prints the trace size, the median wall time (episode plus writing its outputs) of both variants,
+and the overhead: the median over repeats of (with trace / without), of wall and of CPU time
+(target: trace <= 10 MB, overhead <= 10 %). Pin it to one core (``taskset -c 1``) on a busy machine.
 """
 
 from __future__ import annotations
@@ -27,21 +28,28 @@ def main() -> None:
     cfg = make_config(args.assignment)
     inputs = load_inputs(cfg, args.seed)
     walls: dict[bool, list[float]] = {True: [], False: []}
+    cpus: dict[bool, list[float]] = {True: [], False: []}
     size_mb = 0.0
     for _ in range(args.repeats):
         for traced in (True, False):
             run_cfg = cfg.replace(trace=dataclasses.replace(cfg.trace, enabled=traced))
             with tempfile.TemporaryDirectory() as tmp:
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 summary = run_episode(run_cfg, inputs, Path(tmp), "bench")
                 walls[traced].append(time.perf_counter() - t)
+                cpus[traced].append(time.process_time() - c)
                 if traced:
                     size_mb = (Path(tmp) / "trace.mcap").stat().st_size / 1e6
     on, off = statistics.median(walls[True]), statistics.median(walls[False])
+    # Each repeat runs both variants back to back: the ratio of a pair is less exposed to a busy
+    # neighbour on a shared machine than the ratio of two medians.
+    wall_ratio = statistics.median(a / b for a, b in zip(walls[True], walls[False], strict=True))
+    cpu_ratio = statistics.median(a / b for a, b in zip(cpus[True], cpus[False], strict=True))
     print(f"assignment {args.assignment}, seed {args.seed}: mission {summary['mission_time_s']:.1f} s simulated")
     print(f"trace size {size_mb:.2f} MB (target <= 10 MB)")
     print(f"wall with trace {on:.3f} s, without {off:.3f} s (medians of {args.repeats})")
-    print(f"trace overhead {100 * (on / off - 1):.1f} % (target <= 10 %)")
+    print(f"trace overhead {100 * (wall_ratio - 1):.1f} % of wall time, {100 * (cpu_ratio - 1):.1f} % of CPU time")
+    print("(medians of the per-repeat ratios; target <= 10 %)")
 
 
 if __name__ == "__main__":

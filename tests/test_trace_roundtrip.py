@@ -189,3 +189,18 @@ def test_state_from_matrices():
     s = KinematicState.from_matrices(T, ["j"], [0.5], [T])
     assert np.allclose(s.base_quat_xyzw, matrix_to_quat(T[:3, :3])) and s.joint_names == ("j",)
     assert np.allclose(s.brick_positions_m, [[1, 2, 0]]) and s.brick_quats_xyzw.shape == (1, 4)
+
+
+def test_tf_rows_without_numpy_are_the_bytes_of_the_vectorised_encoder():
+    from legocli.trace.messages import TfEncoder, join_transforms
+
+    rng = np.random.default_rng(3)
+    enc = TfEncoder(("world", "world"), ("brick_0", "brick_4"))
+    rows = rng.uniform(-5, 5, (2, 7))
+    rows[0, 0] = 0.0000005  # a tie: both round half to even
+    one = enc.encode_rows(123_456_000, rows.tolist())
+    assert one == enc.encode_many([123_456_000], rows[None, :, :3], rows[None, :, 3:])[0]
+    joined = json.loads(join_transforms(one, one))
+    assert [t["child_frame_id"] for t in joined["transforms"]] == ["brick_0", "brick_4"] * 2
+    with pytest.raises(ValueError, match="non-finite"):
+        enc.encode_rows(0, [[float("nan")] * 7, [0.0] * 7])

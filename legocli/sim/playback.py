@@ -99,39 +99,54 @@ class StateCapture:
         self._calls = 0
         self._moving: dict[int, int] = {}  # brick index -> calls left before it counts as resting again
 
-    def __call__(self, scene: Scene) -> KinematicState:
-        """The scene's current true state (the brick arrays are the same objects while no brick moves).
+    @property
+    def base_offset(self) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """The robot's fixed ``T_com_link`` (translation, xyzw): :meth:`read` gives centre-of-mass poses."""
+        return self._base_off
+
+    def read(self, scene: Scene) -> tuple[tuple, tuple, tuple[float, ...], list]:
+        """The raw readings of one sample, for a caller that converts whole batches (the recorder).
+
+        Returns:
+            ``(com_position, com_xyzw, joint_positions, changed)``: the base's centre-of-mass pose
+            as PyBullet gives it (see :attr:`base_offset`), the movable joints' positions in
+            :attr:`joint_names` order, and ``(index, (frame_position, frame_xyzw))`` of every brick
+            whose pose changed since the previous read (all of them at the first read).
 
         Only base, joint and brick states are read: they never change the simulation (link states
         would need PyBullet's forward-kinematics pass, which does).
         """
         c, body = self._client, self._body
         pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        base_p, base_q = _compose(pos, orn, *self._base_off)
-        joints = pb.getJointStates(body, self._joint_indices, physicsClientId=c)
+        joints = tuple(s[0] for s in pb.getJointStates(body, self._joint_indices, physicsClientId=c))
+        changed = []
         if self._bricks:
-            # PyBullet hands back identical numbers for a brick at rest, so only moved ones are converted,
-            # and the arrays stay the same objects while none moved.
+            # PyBullet hands back identical numbers for a brick at rest, so only moved ones are converted.
             scan = self._calls % self._scan_every == 0
             self._calls += 1
-            changed = False
             for k in range(len(self._bricks)) if scan else list(self._moving):
                 raw = pb.getBasePositionAndOrientation(self._bricks[k], physicsClientId=c)
                 if raw != self._brick_raw[k]:
                     self._brick_raw[k] = raw
-                    self._brick_frames[k] = _compose(*raw, *self._brick_off[k])
+                    frame = self._brick_frames[k] = _compose(*raw, *self._brick_off[k])
+                    changed.append((k, frame))
                     self._moving[k] = self._scan_every
-                    changed = True
                 elif k in self._moving:
                     self._moving[k] -= 1
                     if self._moving[k] <= 0:
                         del self._moving[k]
-            if changed:
-                self._brick_poses = (
-                    np.array([f[0] for f in self._brick_frames]),
-                    np.array([f[1] for f in self._brick_frames]),
-                )
-        return KinematicState(base_p, base_q, self.joint_names, [s[0] for s in joints], *self._brick_poses)
+        return pos, orn, joints, changed
+
+    def __call__(self, scene: Scene) -> KinematicState:
+        """The scene's current true state (the brick arrays are the same objects while no brick moves)."""
+        pos, orn, joints, changed = self.read(scene)
+        base_p, base_q = _compose(pos, orn, *self._base_off)
+        if changed:
+            self._brick_poses = (
+                np.array([f[0] for f in self._brick_frames]),
+                np.array([f[1] for f in self._brick_frames]),
+            )
+        return KinematicState(base_p, base_q, self.joint_names, list(joints), *self._brick_poses)
 
 
 class KinematicPlayer:

@@ -96,6 +96,8 @@ class _Template:
     def __init__(self, template: str, variable: np.ndarray) -> None:
         self._template = template
         self._variable = np.asarray(variable, dtype=bool).ravel()
+        self._variable_list = self._variable.tolist()
+        self._all_variable = bool(self._variable.all())
 
     def fill_many(self, times_ns: Sequence[int], values: np.ndarray) -> list[bytes]:
         """One message per time; ``values`` has shape (S, ...) with ``variable.size`` values per message."""
@@ -113,6 +115,21 @@ class _Template:
             text = (template % tuple(row)).replace(_STAMP, f'{{"sec":{sec},"nsec":{nsec}}}')
             out.append(text.encode("utf-8"))
         return out
+
+    def fill_one(self, time_ns: int, values: Sequence[float]) -> bytes:
+        """One message from a flat sequence of every value (constants included), in plain Python:
+        for a single small message, numpy's per-call costs would be most of the work."""
+        if len(values) != self._variable.size:
+            raise ValueError(f"expected {self._variable.size} values per message, got {len(values)}")
+        picked = (
+            values if self._all_variable else [v for v, keep in zip(values, self._variable_list, strict=True) if keep]
+        )
+        try:
+            numbers = tuple([round(v * 1e6) for v in picked])
+        except (ValueError, OverflowError):  # round() of NaN or infinity
+            raise ValueError("message with a non-finite value") from None
+        sec, nsec = divmod(int(time_ns), 1_000_000_000)
+        return (self._template % numbers).replace(_STAMP, f'{{"sec":{sec},"nsec":{nsec}}}').encode("utf-8")
 
 
 class TfEncoder:
@@ -168,9 +185,9 @@ class TfEncoder:
             raise ValueError(f"expected (S, {self.count}, 3) and (S, {self.count}, 4), got {t.shape} and {q.shape}")
         return self._t.fill_many(times_ns, np.concatenate([t, q], axis=2))
 
-    def encode_packed(self, times_ns: Sequence[int], values: np.ndarray) -> list[bytes]:
-        """Like :meth:`encode_many` with translations and rotations side by side: (S, N, 7)."""
-        return self._t.fill_many(times_ns, values)
+    def encode_rows(self, time_ns: int, rows: Sequence[Sequence[float]]) -> bytes:
+        """One message from N rows of translation + xyzw (7 floats each), without numpy."""
+        return self._t.fill_one(time_ns, [v for row in rows for v in row])
 
 
 _TRANSFORMS_HEAD = b'{"transforms":['

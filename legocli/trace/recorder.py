@@ -28,7 +28,7 @@ from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec, world_to_json
 from legocli.geometry.transforms import quat_from_yaw
 from legocli.trace import messages as msg
-from legocli.trace.state import JointTree, KinematicState, joint_frames
+from legocli.trace.state import JointTree, KinematicState, joint_frames, quat_multiply, quat_rotate
 from legocli.trace.writer import IMAGE_FORMATS, TraceWriter
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
@@ -46,6 +46,15 @@ _EDGE_RGBA = (0.6, 0.6, 0.6, 1.0)
 _LABEL_RGBA = (1.0, 1.0, 1.0, 1.0)
 _ESTIMATE_RGBA = (1.0, 0.55, 0.0, 0.6)
 _PLAN_RGBA = (1.0, 0.9, 0.1, 1.0)
+
+
+class _Raw:
+    """One sample as ``StateCapture.read`` gives it (converted with the rest of its batch)."""
+
+    __slots__ = ("com_position", "com_xyzw", "joints", "changed")
+
+    def __init__(self, reading: tuple) -> None:
+        self.com_position, self.com_xyzw, self.joints, self.changed = reading
 
 
 def brick_frame(index: int) -> str:
@@ -106,7 +115,9 @@ class Recorder:
             raise ConfigError(f"trace.image_format must be one of {formats}, got {cfg.trace.image_format!r}")
         self.cfg = cfg
         self._capture = capture
+        self._capture_read = getattr(capture, "read", None)
         self._next_sample = 0
+        self._next_sample_s = 0.0
         self._plans = 0
         self._last_bricks: np.ndarray | None = None
         self._last_brick_source: object = None
@@ -140,15 +151,24 @@ class Recorder:
     def on_control_step(self, loop) -> None:
         """``ControlLoop.on_step`` hook: sample the state when due (needs ``capture``).
 
-        Reads ``loop.mission_time_s``, ``loop.pose`` (x_m, y_m, yaw_rad) and ``loop.scene``.
+        Reads ``loop.mission_time_s``, ``loop.pose`` (x_m, y_m, yaw_rad) and ``loop.scene``. A
+        capture with a ``read`` method (``StateCapture``) hands over raw readings, converted a batch
+        at a time; any other is called for a :class:`KinematicState`.
         """
         time_s = loop.mission_time_s
+        if time_s < self._next_sample_s:  # called every control step: the cheap test first
+            return
         if not self.due(time_s):
             return
         if self._capture is None:
             raise RuntimeError("Recorder.on_control_step needs capture=StateCapture(scene) (legocli.sim.playback)")
         p = loop.pose
-        self.on_state(time_s, self._capture(loop.scene), (p.x_m, p.y_m, p.yaw_rad))
+        est = (p.x_m, p.y_m, p.yaw_rad)
+        read = self._capture_read
+        if read is None:
+            self.on_state(time_s, self._capture(loop.scene), est)
+            return
+        self._queue(time_s, _Raw(read(loop.scene)), est)
 
     def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
         """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate).
@@ -161,26 +181,40 @@ class Recorder:
             state: true base pose, joint positions and (optionally) brick poses.
             est_pose: the robot's estimate (x_m, y_m, yaw_rad) of its base pose.
         """
-        self._next_sample = math.floor(time_s * self.cfg.trace.tf_rate_hz + 1e-6) + 1
-        self._pending.append((msg.ns_of(time_s), state, est_pose))
+        self._queue(time_s, state, est_pose)
+
+    def _queue(self, time_s: float, sample, est_pose: Sequence[float]) -> None:
+        rate = self.cfg.trace.tf_rate_hz
+        self._next_sample = math.floor(time_s * rate + 1e-6) + 1
+        # Slightly early, so that due() has the last word at the boundary.
+        self._next_sample_s = (self._next_sample - 1e-5) / rate
+        self._pending.append((msg.ns_of(time_s), sample, est_pose))
         if len(self._pending) >= SAMPLE_BATCH:
             self._flush()
+
+    def _names(self, sample) -> tuple[str, ...]:
+        return self._capture.joint_names if isinstance(sample, _Raw) else sample.joint_names
 
     def _flush(self) -> None:
         pending, self._pending = self._pending, []
         start = 0
         while start < len(pending):
-            first = pending[start][1]
+            kind, names = type(pending[start][1]), self._names(pending[start][1])
             end = start + 1
-            while end < len(pending) and pending[end][1].joint_names == first.joint_names:
+            while end < len(pending) and type(pending[end][1]) is kind and self._names(pending[end][1]) == names:
                 end += 1
-            self._write_samples(pending[start:end])
+            self._write_samples(pending[start:end], names)
             start = end
 
-    def _write_samples(self, samples: list[tuple[int, KinematicState, Sequence[float]]]) -> None:
+    def _write_samples(self, samples: list, names: tuple[str, ...]) -> None:
         times = [t for t, _, _ in samples]
-        states = [s for _, s, _ in samples]
-        names = states[0].joint_names
+        items = [s for _, s, _ in samples]
+        if isinstance(items[0], _Raw):
+            base_p, base_q, positions = self._raw_arrays(items, len(names))
+        else:
+            positions = np.array([s.joint_positions for s in items], dtype=float).reshape(len(items), len(names))
+            base_p = np.array([s.base_position_m for s in items], dtype=float).reshape(-1, 3)
+            base_q = np.array([s.base_quat_xyzw for s in items], dtype=float).reshape(-1, 4)
         cached = self._trees.get(names)
         if cached is None:
             tree = JointTree(self._joint_frames, names)
@@ -188,55 +222,84 @@ class Recorder:
             encoder = self.writer.tf_encoder(("world", *tree.parents), ("base_link", *tree.children), constant)
             cached = self._trees[names] = (tree, encoder)
         tree, encoder = cached
-        positions = np.array([s.joint_positions for s in states], dtype=float).reshape(len(states), len(names))
         local_t, local_q = tree.local_poses(positions)
-        base_p = np.array([s.base_position_m for s in states], dtype=float).reshape(-1, 1, 3)
-        base_q = np.array([s.base_quat_xyzw for s in states], dtype=float).reshape(-1, 1, 4)
         tf = encoder.encode_many(
-            times, np.concatenate([base_p, local_t], axis=1), np.concatenate([base_q, local_q], axis=1)
+            times,
+            np.concatenate([base_p[:, None, :], local_t], axis=1),
+            np.concatenate([base_q[:, None, :], local_q], axis=1),
         )
         joints = self.writer.joints_encoder(names).encode_many(times, positions)
         poses = self.writer.base_pose_messages(times, np.array([e for _, _, e in samples], dtype=float))
         write = self.writer.write_encoded
         for k, t in enumerate(times):
-            s = states[k]
+            item = items[k]
             frames = tf[k]
-            if s.brick_positions_m is not None and s.brick_quats_xyzw is not None:
-                moved = self._moved_bricks(t, s.brick_positions_m, s.brick_quats_xyzw)
-                if moved is not None:
-                    # The bricks that moved share the sample's /tf message: one message per instant.
-                    frames = msg.join_transforms(frames, moved)
+            if isinstance(item, _Raw):
+                moved = self._moved_rows(item.changed)
+            elif item.brick_positions_m is not None and item.brick_quats_xyzw is not None:
+                moved = self._moved_arrays(item.brick_positions_m, item.brick_quats_xyzw)
+            else:
+                moved = None
+            if moved:
+                # The bricks that moved share the sample's /tf message: one message per instant.
+                frames = msg.join_transforms(frames, self._brick_message(t, moved))
             write("/tf", t, frames)
             write("/joint_states", t, joints[k])
             write("/base/pose", t, poses[k])
 
+    def _raw_arrays(self, items: list, num_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Base link poses (S, 3), (S, 4) and joint positions (S, J) of raw readings, whole batch at once."""
+        com_p = np.array([r.com_position for r in items], dtype=float).reshape(-1, 3)
+        com_q = np.array([r.com_xyzw for r in items], dtype=float).reshape(-1, 4)
+        off_t, off_q = self._capture.base_offset
+        base_p = com_p + quat_rotate(com_q, np.asarray(off_t, dtype=float))
+        base_q = quat_multiply(com_q, np.asarray(off_q, dtype=float))
+        positions = np.array([r.joints for r in items], dtype=float).reshape(len(items), num_joints)
+        return base_p, base_q, positions
+
     def _bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> None:
         """``/tf`` of the bricks that moved since they were last written, as a message of its own."""
-        moved = self._moved_bricks(time_ns, positions_m, quats_xyzw)
-        if moved is not None:
-            self.writer.write_encoded("/tf", time_ns, moved)
+        moved = self._moved_arrays(positions_m, quats_xyzw)
+        if moved:
+            self.writer.write_encoded("/tf", time_ns, self._brick_message(time_ns, moved))
 
-    def _moved_bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> bytes | None:
-        """Encoded ``world -> brick_<i>`` transforms of the bricks that moved, or None when none did."""
+    def _moved_arrays(self, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> list[tuple[int, list[float]]]:
+        """``(index, pose row)`` of the bricks in whole (B, 3) and (B, 4) arrays that moved."""
         # A capture that found every brick at rest hands back the very arrays it gave last time.
         if positions_m is self._last_brick_source:
-            return None
+            return []
         self._last_brick_source = positions_m
         data = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
         last = self._last_bricks
         if last is None or last.shape != data.shape:
-            moved = tuple(range(len(data)))
             self._last_bricks = data.copy()
-        else:
-            moved = tuple(np.flatnonzero(np.abs(data - last).max(axis=1) > BRICK_MOVED_M).tolist())
-            if not moved:
-                return None
-            last[list(moved)] = data[list(moved)]
-        encoder = self._brick_encoders.get(moved)
+            return list(enumerate(data.tolist()))
+        moved = np.flatnonzero(np.abs(data - last).max(axis=1) > BRICK_MOVED_M)
+        last[moved] = data[moved]
+        return [(int(i), data[i].tolist()) for i in moved]
+
+    def _moved_rows(self, changed: list) -> list[tuple[int, list[float]]]:
+        """``(index, pose row)`` of the bricks among ``(index, (position, xyzw))`` readings that moved."""
+        last = self._last_bricks
+        moved = []
+        for k, (p, q) in changed:
+            if last is None or k >= len(last):
+                continue  # bricks unknown to the trace's world
+            row = [*p, *q]
+            before = last[k].tolist()
+            if any(abs(a - b) > BRICK_MOVED_M for a, b in zip(row, before, strict=True)):
+                last[k] = row
+                moved.append((k, row))
+        return moved
+
+    def _brick_message(self, time_ns: int, moved: list[tuple[int, list[float]]]) -> bytes:
+        """Encoded ``world -> brick_<i>`` transforms of ``(index, pose row)`` pairs."""
+        key = tuple(k for k, _ in moved)
+        encoder = self._brick_encoders.get(key)
         if encoder is None:
-            children = tuple(brick_frame(i) for i in moved)
-            encoder = self._brick_encoders[moved] = self.writer.tf_encoder(("world",) * len(moved), children)
-        return encoder.encode_packed([time_ns], data[None, list(moved), :])[0]
+            children = tuple(brick_frame(i) for i in key)
+            encoder = self._brick_encoders[key] = self.writer.tf_encoder(("world",) * len(key), children)
+        return encoder.encode_rows(time_ns, [row for _, row in moved])
 
     # --- mission moments --------------------------------------------------------------------
     def on_event(self, event) -> None:

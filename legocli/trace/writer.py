@@ -1,5 +1,8 @@
 """Writing a trace: an MCAP file of JSON messages with JSON Schemas, zstd-compressed chunks.
 
+The file is written by :class:`legocli.trace.mcapfile.LeanMcapWriter` (the ``mcap`` package's
+records, a cheaper path per message) and read with the ``mcap`` package.
+
 Every message's log time (and publish time) is the run's simulated time in nanoseconds, and nothing
 in the file comes from the wall clock, so the same run writes the same bytes. The fixed topics are
 registered when the file is opened, so even a run that stops early leaves a trace with all of them.
@@ -47,7 +50,7 @@ def camera_topic(camera: str, kind: str) -> str:
 
 
 class TraceWriter:
-    """Context manager over :class:`mcap.writer.Writer` for the trace's topics.
+    """Context manager over :class:`~legocli.trace.mcapfile.LeanMcapWriter` for the trace's topics.
 
     Args:
         path: the ``.mcap`` file to create (overwritten).
@@ -62,13 +65,13 @@ class TraceWriter:
         path: str | Path,
         metadata: Mapping[str, Any],
         attachments: Mapping[str, bytes],
-        chunk_size_bytes: int = 1 << 20,
+        chunk_size_bytes: int = 1 << 18,
     ) -> None:
-        from mcap.writer import CompressionType, Writer
+        from legocli.trace.mcapfile import LeanMcapWriter
 
         self.path = Path(path)
         self._stream = open(self.path, "wb")  # closed by close()
-        self._mcap = Writer(self._stream, chunk_size=chunk_size_bytes, compression=CompressionType.ZSTD)
+        self._mcap = LeanMcapWriter(self._stream, chunk_size_bytes)
         self._mcap.start(profile="", library="legocli")
         self._schema_ids: dict[str, int] = {}
         self._channels: dict[str, int] = {}
@@ -107,7 +110,12 @@ class TraceWriter:
 
     def write_encoded(self, topic: str, time_ns: int, data: bytes) -> None:
         """Write a message already encoded (by an encoder of this writer) on one of the fixed topics."""
-        self._write(topic, TOPIC_SCHEMAS[topic], time_ns, data)
+        # The hot path (three messages per sample): the fixed topics' channels exist from the start.
+        if self._closed:
+            raise ValueError(f"trace {self.path} is closed")
+        self._mcap.add_message(self._channels[topic], time_ns, data, time_ns)
+        if time_ns > self.last_time_ns:
+            self.last_time_ns = time_ns
 
     def tf_encoder(
         self, parents: Sequence[str], children: Sequence[str], constant: np.ndarray | None = None

@@ -1,0 +1,85 @@
+"""The lean MCAP writer: the mcap package reads back everything it writes, indexes and CRCs included."""
+
+import io
+
+import pytest
+from mcap.reader import NonSeekingReader, SeekingReader
+
+from legocli.trace.mcapfile import LeanMcapWriter
+
+
+def _write(chunk_size=512, messages=300, late_channel=True):
+    out = io.BytesIO()
+    w = LeanMcapWriter(out, chunk_size_bytes=chunk_size)
+    w.start(library="test")
+    w.add_attachment(create_time=0, log_time=0, name="map.txt", media_type="text/plain", data=b"0 0\n")
+    w.add_metadata("run", {"seed": "7", "assignment": "3"})
+    s = w.register_schema("foxglove.Log", "jsonschema", b'{"type":"object"}')
+    a = w.register_channel("/a", "json", s)
+    b = w.register_channel("/b", "json", s)
+    sent = []
+    for k in range(messages):
+        channel = a if k % 3 else b
+        data = b'{"k":%d}' % k
+        w.add_message(channel, log_time=1000 * k, data=data, publish_time=1000 * k)
+        sent.append((channel, 1000 * k, data))
+        if late_channel and k == messages // 2:
+            c = w.register_channel("/late", "json", s)
+            w.add_message(c, log_time=1000 * k, data=b"{}", publish_time=1000 * k)
+            sent.append((c, 1000 * k, b"{}"))
+    w.finish()
+    return out.getvalue(), sent
+
+
+@pytest.mark.parametrize("reader_class", [SeekingReader, NonSeekingReader])
+def test_every_message_reads_back_in_order_with_valid_crcs(reader_class):
+    data, sent = _write()
+    reader = reader_class(io.BytesIO(data), validate_crcs=True)
+    got = [(c.id, m.log_time, m.data) for _, c, m in reader.iter_messages(log_time_order=False)]
+    assert got == sent
+
+
+def test_summary_indexes_attachments_and_metadata():
+    data, sent = _write()
+    reader = SeekingReader(io.BytesIO(data), validate_crcs=True)
+    summary = reader.get_summary()
+    stats = summary.statistics
+    assert stats.message_count == len(sent) and stats.chunk_count == len(summary.chunk_indexes) > 3
+    assert stats.channel_message_counts == {1: 200, 2: 100, 3: 1}
+    assert (stats.message_start_time, stats.message_end_time) == (0, 299_000)
+    assert {c.topic for c in summary.channels.values()} == {"/a", "/b", "/late"}
+    assert [a.name for a in reader.iter_attachments()] == ["map.txt"]
+    assert [m.metadata for m in reader.iter_metadata()] == [{"seed": "7", "assignment": "3"}]
+    # A time window is served from the chunk and message indexes.
+    window = [m.log_time for _, _, m in reader.iter_messages(starting_at=100_000, ending_before=110_000)]
+    assert window == sorted(window) and window[0] == 100_000 and window[-1] < 110_000
+
+
+def test_same_calls_same_bytes_and_an_empty_file_is_valid():
+    assert _write()[0] == _write()[0]
+    out = io.BytesIO()
+    w = LeanMcapWriter(out)
+    w.start()
+    w.register_channel("/x", "json", w.register_schema("s", "jsonschema", b"{}"))
+    w.finish()
+    reader = SeekingReader(io.BytesIO(out.getvalue()), validate_crcs=True)
+    assert list(reader.iter_messages()) == [] and reader.get_summary().statistics.message_count == 0
+
+
+def test_message_indexes_are_the_bytes_the_mcap_package_writes():
+    from mcap.data_stream import RecordBuilder
+    from mcap.records import MessageIndex
+
+    from legocli.trace.mcapfile import _message_index
+
+    entries = [(0, 0), (1_000_000_123, 4096), (2**40, 2**33)]
+    builder = RecordBuilder()
+    MessageIndex(channel_id=7, records=entries).write(builder)
+    assert _message_index(7, entries) == builder.end()
+
+
+def test_a_message_on_an_unknown_channel_is_refused():
+    w = LeanMcapWriter(io.BytesIO())
+    w.start()
+    with pytest.raises(ValueError, match="unknown channel"):
+        w.add_message(5, 0, b"{}", 0)
