@@ -88,8 +88,10 @@ def summary_for(events: list[FakeEvent], mission_time_s: float) -> dict:
     }
 
 
-def write_synthetic_trace(path: Path, duration_s: float = 3.0, cfg: Config | None = None) -> dict:
-    """Write a trace of a made-up run of ``duration_s`` simulated seconds; returns its summary."""
+def write_synthetic_trace(path: Path, duration_s: float = 3.0, cfg: Config | None = None, recorder=Recorder) -> dict:
+    """Write a trace of a made-up run of ``duration_s`` simulated seconds; returns its summary.
+
+    ``recorder``: the class writing it (``Recorder`` or ``legocli.trace.process.RecorderProcess``)."""
     base = cfg or Config()
     # The synthetic world is assignment 1's, whatever the default assignment of the config is.
     cfg = base.replace(mission=dataclasses.replace(base.mission, assignment=1))
@@ -98,7 +100,7 @@ def write_synthetic_trace(path: Path, duration_s: float = 3.0, cfg: Config | Non
     events: list[FakeEvent] = []
     control_dt = cfg.sim.control_dt_s
     steps = round(duration_s / control_dt)
-    with Recorder(
+    with recorder(
         path,
         cfg,
         seed=0,

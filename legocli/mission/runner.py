@@ -118,9 +118,9 @@ def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> 
 
         def factory(scene):
             from legocli.sim.playback import StateCapture
-            from legocli.trace.recorder import Recorder
+            from legocli.trace.process import open_recorder
 
-            rec = Recorder(
+            rec = open_recorder(
                 partial,
                 cfg,
                 seed=inputs.seed,

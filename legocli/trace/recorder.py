@@ -48,6 +48,41 @@ _ESTIMATE_RGBA = (1.0, 0.55, 0.0, 0.6)
 _PLAN_RGBA = (1.0, 0.9, 0.1, 1.0)
 
 
+def check_trace_config(cfg: Config) -> None:
+    """Raise ConfigError for a ``cfg.trace`` a recorder cannot work with."""
+    if not cfg.trace.tf_rate_hz > 0:
+        raise ConfigError(f"trace.tf_rate_hz must be positive, got {cfg.trace.tf_rate_hz!r}")
+    if cfg.trace.image_format not in IMAGE_FORMATS:
+        formats = ", ".join(sorted(IMAGE_FORMATS))
+        raise ConfigError(f"trace.image_format must be one of {formats}, got {cfg.trace.image_format!r}")
+
+
+class SampleClock:
+    """When the trace's state samples fall: on multiples of ``1 / rate_hz`` of simulated time."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.rate_hz = rate_hz
+        self._next = 0
+        self._next_s = 0.0
+
+    def due(self, time_s: float) -> bool:
+        """Whether a sample is due at ``time_s``."""
+        return math.floor(time_s * self.rate_hz + 1e-6) >= self._next
+
+    def taken(self, time_s: float) -> None:
+        """A sample was taken at ``time_s``: the next one is due at the next multiple."""
+        self._next = math.floor(time_s * self.rate_hz + 1e-6) + 1
+        # Slightly early, so that due() has the last word at the boundary.
+        self._next_s = (self._next - 1e-5) / self.rate_hz
+
+    def take(self, time_s: float) -> bool:
+        """:meth:`due`, and :meth:`taken` when it is; cheap when it is not (called every control step)."""
+        if time_s < self._next_s or not self.due(time_s):
+            return False
+        self.taken(time_s)
+        return True
+
+
 class _Raw:
     """One sample as ``StateCapture.read`` gives it (converted with the rest of its batch)."""
 
@@ -108,16 +143,11 @@ class Recorder:
         capture: Callable[[Any], KinematicState] | None = None,
         urdf_path: str | Path = ROBOT_URDF,
     ) -> None:
-        if not cfg.trace.tf_rate_hz > 0:
-            raise ConfigError(f"trace.tf_rate_hz must be positive, got {cfg.trace.tf_rate_hz!r}")
-        if cfg.trace.image_format not in IMAGE_FORMATS:
-            formats = ", ".join(sorted(IMAGE_FORMATS))
-            raise ConfigError(f"trace.image_format must be one of {formats}, got {cfg.trace.image_format!r}")
+        check_trace_config(cfg)
         self.cfg = cfg
         self._capture = capture
         self._capture_read = getattr(capture, "read", None)
-        self._next_sample = 0
-        self._next_sample_s = 0.0
+        self._clock = SampleClock(cfg.trace.tf_rate_hz)
         self._plans = 0
         self._last_bricks: np.ndarray | None = None
         self._last_brick_source: object = None
@@ -146,7 +176,7 @@ class Recorder:
     # --- sampling ---------------------------------------------------------------------------
     def due(self, time_s: float) -> bool:
         """Whether a state sample is due at ``time_s`` (samples fall on multiples of 1 / tf_rate_hz)."""
-        return math.floor(time_s * self.cfg.trace.tf_rate_hz + 1e-6) >= self._next_sample
+        return self._clock.due(time_s)
 
     def on_control_step(self, loop) -> None:
         """``ControlLoop.on_step`` hook: sample the state when due (needs ``capture``).
@@ -156,9 +186,7 @@ class Recorder:
         at a time; any other is called for a :class:`KinematicState`.
         """
         time_s = loop.mission_time_s
-        if time_s < self._next_sample_s:  # called every control step: the cheap test first
-            return
-        if not self.due(time_s):
+        if not self._clock.take(time_s):
             return
         if self._capture is None:
             raise RuntimeError("Recorder.on_control_step needs capture=StateCapture(scene) (legocli.sim.playback)")
@@ -169,6 +197,11 @@ class Recorder:
             self.on_state(time_s, self._capture(loop.scene), est)
             return
         self._queue(time_s, _Raw(read(loop.scene)), est)
+
+    def on_raw(self, time_s: float, reading: tuple, est_pose: Sequence[float]) -> None:
+        """Record one sample given as ``StateCapture.read`` returns it (needs ``capture`` for its
+        ``joint_names`` and ``base_offset``; used by :mod:`legocli.trace.process`)."""
+        self._queue(time_s, _Raw(reading), est_pose)
 
     def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
         """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate).
@@ -184,10 +217,7 @@ class Recorder:
         self._queue(time_s, state, est_pose)
 
     def _queue(self, time_s: float, sample, est_pose: Sequence[float]) -> None:
-        rate = self.cfg.trace.tf_rate_hz
-        self._next_sample = math.floor(time_s * rate + 1e-6) + 1
-        # Slightly early, so that due() has the last word at the boundary.
-        self._next_sample_s = (self._next_sample - 1e-5) / rate
+        self._clock.taken(time_s)
         self._pending.append((msg.ns_of(time_s), sample, est_pose))
         if len(self._pending) >= SAMPLE_BATCH:
             self._flush()

@@ -65,7 +65,7 @@ class TraceWriter:
         path: str | Path,
         metadata: Mapping[str, Any],
         attachments: Mapping[str, bytes],
-        chunk_size_bytes: int = 1 << 18,
+        chunk_size_bytes: int = 1 << 20,
     ) -> None:
         from legocli.trace.mcapfile import LeanMcapWriter
 

@@ -1,0 +1,212 @@
+"""The recorder in a process of its own, as ``rosbag record`` is: the episode captures, a child writes.
+
+Turning 30 Hz samples into JSON, MCAP records and zstd chunks costs about a tenth of an episode's
+CPU time, all of it Python, and PyBullet holds the interpreter lock while it steps, so a thread
+would not run beside it. A child process does. The episode's side (:class:`RecorderProcess`) keeps
+the :class:`~legocli.trace.recorder.Recorder` interface: it reads the simulator when a sample is
+due (the child has no simulator) and sends raw readings and mission moments, pickled in batches
+through a pipe; a sender thread does the writing to the pipe, so the episode never waits on it.
+The child runs the same :class:`Recorder` on them, so the file is the same, byte for byte, as one
+written in the episode's process (``tests/test_trace_process.py``).
+
+A run that is killed leaves the child to find its pipe closed: it closes the partial file, which
+the runner never renames to ``trace.mcap``. An error in the child is reported when the episode
+finishes the trace. Where no child may be started (a daemonic process, e.g. a worker of a
+multiprocessing pool), :func:`open_recorder` returns an in-process :class:`Recorder` instead.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import pickle
+import queue
+import threading
+import traceback
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+from legocli.config import ROBOT_URDF, Config
+from legocli.trace.recorder import CAMERAS, Recorder, SampleClock, check_trace_config
+
+BATCH = 64
+"""Calls pickled and sent together."""
+_CONTEXT = "spawn"  # a fresh interpreter: forking a process that holds PyBullet and torch is not safe
+
+
+def can_start_child() -> bool:
+    """Whether this process may start a child (daemonic processes may not)."""
+    return not multiprocessing.current_process().daemon
+
+
+class _ChildCapture:
+    """What the child's Recorder needs of the episode's ``StateCapture``: names and offsets."""
+
+    def __init__(self, joint_names: tuple[str, ...], base_offset) -> None:
+        self.joint_names = joint_names
+        self.base_offset = base_offset
+
+
+def _serve(conn, results, path: str, cfg: Config, params: dict, joint_names, base_offset) -> None:
+    """The child: build the Recorder, then run the calls it is sent until ``close``."""
+    rec = None
+    try:
+        capture = None if base_offset is None else _ChildCapture(joint_names, base_offset)
+        rec = Recorder(path, cfg, capture=capture, **params)
+        while True:
+            try:
+                calls = pickle.loads(conn.recv_bytes())
+            except EOFError:  # the episode's process is gone: leave the partial file as it is
+                rec.close()
+                results.send(("gone", ""))
+                return
+            for name, args in calls:
+                if name == "close":
+                    rec.close()
+                    results.send(("ok", ""))
+                    return
+                getattr(rec, name)(*args)
+    except BaseException:  # reported to the episode, which raises it
+        if rec is not None:
+            rec.writer.close()
+        results.send(("error", traceback.format_exc()))
+
+
+class RecorderProcess:
+    """The episode's side of a recorder running in a child process (same interface as :class:`Recorder`).
+
+    Args:
+        path: the trace file the child creates.
+        cfg: the run's configuration.
+        capture: the episode's ``StateCapture`` (its ``read``, ``joint_names``, ``base_offset``);
+            None when samples come only through :meth:`on_state`.
+        urdf_path: the robot's URDF.
+        **params: ``seed``, ``command``, ``map_spec``, ``map_path``, ``map_text``, ``world``, as
+            for :class:`Recorder`.
+
+    Raises:
+        ConfigError: for a bad ``cfg.trace``, before any process is started.
+    """
+
+    def __init__(self, path: str | Path, cfg: Config, *, capture=None, urdf_path: str | Path = ROBOT_URDF, **params):
+        check_trace_config(cfg)
+        self.cfg = cfg
+        self._clock = SampleClock(cfg.trace.tf_rate_hz)
+        self._read = None if capture is None else capture.read
+        self._calls: list[tuple[str, tuple]] = []
+        self._closed = False
+        # The file exists from now on, as with an in-process recorder (the child takes a moment to start).
+        Path(path).open("wb").close()
+        ctx = multiprocessing.get_context(_CONTEXT)
+        receive, self._conn = ctx.Pipe(duplex=False)
+        self._results, send_results = ctx.Pipe(duplex=False)
+        args = (receive, send_results, str(path), cfg, dict(params, urdf_path=urdf_path))
+        args += ((), None) if capture is None else (capture.joint_names, capture.base_offset)
+        self._process = ctx.Process(target=_serve, args=args, name="legocli-trace", daemon=True)
+        self._process.start()
+        receive.close()
+        send_results.close()
+        self._outbox: queue.Queue[bytes | None] = queue.Queue()
+        self._sender = threading.Thread(target=self._send_loop, name="legocli-trace-sender", daemon=True)
+        self._sender.start()
+
+    def _send_loop(self) -> None:
+        while (data := self._outbox.get()) is not None:
+            try:
+                self._conn.send_bytes(data)
+            except OSError:  # the child died; its error is collected at close
+                return
+
+    def _call(self, name: str, *args: Any) -> None:
+        if self._closed:
+            raise ValueError("the trace is closed")
+        self._calls.append((name, args))
+        if len(self._calls) >= BATCH:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._calls:
+            self._outbox.put(pickle.dumps(self._calls, protocol=pickle.HIGHEST_PROTOCOL))
+            self._calls = []
+
+    # --- the Recorder interface ------------------------------------------------------------------
+    def due(self, time_s: float) -> bool:
+        """Whether a state sample is due at ``time_s`` (see :meth:`Recorder.due`)."""
+        return self._clock.due(time_s)
+
+    def on_control_step(self, loop) -> None:
+        """``ControlLoop.on_step`` hook: read the simulator when a sample is due and send the reading."""
+        time_s = loop.mission_time_s
+        if not self._clock.take(time_s):
+            return
+        if self._read is None:
+            raise RuntimeError("RecorderProcess.on_control_step needs capture=StateCapture(scene)")
+        p = loop.pose
+        self._call("on_raw", time_s, self._read(loop.scene), (p.x_m, p.y_m, p.yaw_rad))
+
+    def on_state(self, time_s: float, state, est_pose) -> None:
+        """See :meth:`Recorder.on_state`."""
+        self._clock.taken(time_s)
+        self._call("on_state", time_s, state, tuple(est_pose))
+
+    def on_event(self, event) -> None:
+        """See :meth:`Recorder.on_event`."""
+        self._call("on_event", SimpleNamespace(time_s=event.time_s, kind=event.kind, message=event.message))
+
+    def on_look(self, time_s: float, area: int, look, cameras) -> None:
+        """See :meth:`Recorder.on_look`; only what the trace records of the look is sent."""
+        seen = [
+            SimpleNamespace(
+                xy_world_m=s.xy_world_m, yaw_rad=s.yaw_rad, class_index=s.class_index, confidence=s.confidence
+            )
+            for s in look.seen
+        ]
+        images = {f"{name}_rgb": getattr(look, f"{name}_rgb") for name in CAMERAS}
+        self._call("on_look", time_s, area, SimpleNamespace(seen=seen, **images), cameras)
+
+    def on_plan(self, time_s: float, waypoints_xy) -> None:
+        """See :meth:`Recorder.on_plan`."""
+        self._call("on_plan", time_s, [tuple(map(float, p)) for p in waypoints_xy])
+
+    def finish(self, summary, final_bricks=None, wall_clock_fields=None) -> None:
+        """See :meth:`Recorder.finish`; waits for the child to have closed the file.
+
+        Raises:
+            RuntimeError: when the child failed (its traceback is in the message).
+        """
+        args = (dict(summary), None if final_bricks is None else list(final_bricks))
+        self._call("finish", *(args if wall_clock_fields is None else (*args, tuple(wall_clock_fields))))
+        self.close()
+
+    def close(self) -> None:
+        """Close the trace and wait for the child (idempotent).
+
+        Raises:
+            RuntimeError: when the child failed.
+        """
+        if self._closed:
+            return
+        self._calls.append(("close", ()))
+        self._flush()
+        self._closed = True
+        self._outbox.put(None)
+        self._sender.join()
+        status, detail = self._results.recv() if self._results.poll(600) else ("error", "no answer in 600 s")
+        self._process.join(timeout=60)
+        self._conn.close()
+        self._results.close()
+        if status != "ok":
+            raise RuntimeError(f"the trace writer failed:\n{detail}")
+
+    def __enter__(self) -> RecorderProcess:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def open_recorder(path: str | Path, cfg: Config, *, capture, **params):
+    """A :class:`RecorderProcess` when a child may be started, else an in-process :class:`Recorder`."""
+    if can_start_child():
+        return RecorderProcess(path, cfg, capture=capture, **params)
+    return Recorder(path, cfg, capture=capture, **params)
