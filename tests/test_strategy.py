@@ -21,6 +21,7 @@ from legocli.planning.strategy import (
     StrategyState,
     decide,
     distance_matrix,
+    explore_all_bound_cost,
     greedy_decision,
     oracle_route_cost,
     oracle_route_length_m,
@@ -173,6 +174,21 @@ def test_oracle_is_a_lower_bound_and_plan_beats_greedy_on_average():
         oracle.append(o)
     assert np.mean(plan) < np.mean(greedy)
     assert np.mean(plan) <= 1.15 * np.mean(oracle)
+
+
+def test_the_explore_everything_bound_lies_between_the_oracle_and_every_strategy():
+    graph = SHIPPED.graph()
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        world = _world(rng)
+        bound = explore_all_bound_cost(SHIPPED, world)
+        assert oracle_route_cost(SHIPPED, world) <= bound
+        assert bound <= min(dry_run(name, graph, world).route_cost for name in ("greedy", "plan"))
+    # Every area holding a brick: visiting them all costs the oracle nothing more.
+    full = {1: [0], 2: [3], 3: [7], 4: [10]}
+    assert explore_all_bound_cost(SHIPPED, full) == oracle_route_cost(SHIPPED, full)
+    # One brick of class 1 in area 1 of the small map, area 2 empty: 0 -> 1 -> 2 -> 4 passes area 2.
+    assert explore_all_bound_cost(SMALL, {1: [1]}, ROLES) == oracle_route_cost(SMALL, {1: [1]}, ROLES) == 450
 
 
 def test_oracle_known_answer():

@@ -343,6 +343,32 @@ def oracle_route_cost(
     return round(cost)
 
 
+def explore_all_bound_cost(
+    map_or_graph: Graph | HasGraph,
+    bricks_by_area: Mapping[int, Sequence[int]],
+    roles: NodeRoles | None = None,
+) -> int:
+    """Least graph cost of the work knowing the bricks, but visiting every area (benchmarks only).
+
+    A strategy learns what an area holds only by going there, so it must visit every area, the
+    empty ones too, which the oracle skips. This is the oracle's search with a visit of each empty
+    area added: no strategy that explores can do better, however it orders its work.
+
+    Raises:
+        PlanningError: as :func:`oracle_route_cost`.
+    """
+    roles = roles or NodeRoles.report_layout()
+    graph = _graph_of(map_or_graph)
+    bricks = [(roles.area_node(a), roles.basket_node(c)) for a in sorted(bricks_by_area) for c in bricks_by_area[a]]
+    if len(bricks) > MAX_PLAN_BRICKS:
+        raise PlanningError(f"the exact search takes at most {MAX_PLAN_BRICKS} bricks, got {len(bricks)}")
+    empty = [roles.area_node(a) for a in roles.areas if not bricks_by_area.get(a)]
+    cost = search_order(distance_matrix(graph), roles.start_node, bricks, empty).cost
+    if cost >= UNREACHABLE:
+        raise PlanningError("some area or basket cannot be reached from the start")
+    return round(cost)
+
+
 def oracle_route_length_m(
     map_or_graph: Graph | HasGraph,
     bricks_by_area: Mapping[int, Sequence[int]],
