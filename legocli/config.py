@@ -144,7 +144,7 @@ class VisionConfig:
     second_look_turn_rad: float = 0.15
     # Drop check (perception.dropcheck): how much closer a pixel must come, and how many of them.
     drop_check_min_rise_m: float = 0.004
-    drop_check_min_px: int = 20
+    drop_check_min_px: int = 30
 
 
 @dataclass(frozen=True)

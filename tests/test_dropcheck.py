@@ -67,6 +67,23 @@ def test_a_brick_beside_the_basket_is_outside_and_located():
     assert math.dist(check.outside_xy_world_m, (0.20, -0.05)) < 0.01
 
 
+def test_a_brick_leaning_on_the_outside_of_a_wall_is_outside():
+    cam, T = _camera()
+    before = _heights(cam, T, _basket())
+    after = _heights(cam, T, _basket([_brick(INNER_M / 2 + WALL_M + 0.012, 0.0)]))  # 4 mm over the wall's edge
+    check = _check(before, after, cam, T)
+    assert check.landed == "outside" and check.inside_px < check.outside_px
+
+
+def test_specks_are_not_a_brick_and_do_not_move_the_brick():
+    cam, T = _camera()
+    before = _heights(cam, T, _basket())
+    specks = [(x, x + 0.008, 0.1, 0.108, 0.01) for x in (-0.22, 0.21)]  # 4x4 px blobs beside the basket
+    assert _check(before, _heights(cam, T, _basket(specks)), cam, T).landed == "not_seen"
+    check = _check(before, _heights(cam, T, _basket([*specks, _brick(0.03, 0.02, 0.005)])), cam, T)
+    assert check.landed == "in_basket" and check.outside_px == 0
+
+
 def test_nothing_new_is_not_seen():
     cam, T = _camera()
     before = _heights(cam, T, _basket())

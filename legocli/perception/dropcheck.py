@@ -84,11 +84,11 @@ class DropCheck:
     """What the before/after comparison saw.
 
     Attributes:
-        landed: ``in_basket`` (new pixels inside the basket's inner square), ``outside`` (new
-            pixels only outside it) or ``not_seen`` (nothing new in view).
-        inside_px, outside_px: new pixels inside and outside the inner square.
-        outside_xy_world_m: centroid of the new pixels outside the basket (world x, y, metres),
-            where to look for a brick that missed; None when there are none.
+        landed: ``in_basket`` (the largest new blob lies mostly inside the basket), ``outside``
+            (mostly outside it) or ``not_seen`` (no new blob of ``min_pixels``).
+        inside_px, outside_px: pixels of the largest new blob inside and outside the basket.
+        outside_xy_world_m: centroid of that blob (world x, y, metres) when it is outside: where
+            to look for a brick that missed; else None.
     """
 
     landed: str
@@ -105,7 +105,7 @@ def check_drop(
     basket_xy_m: tuple[float, float],
     inner_size_m: float,
     min_rise_m: float = 0.004,
-    min_pixels: int = 20,
+    min_pixels: int = 30,
 ) -> DropCheck:
     """Compare depth images taken before and after a drop, from one camera pose.
 
@@ -119,7 +119,8 @@ def check_drop(
             as the after image shows it.
         min_rise_m: how much closer to the camera a pixel must come to count as new, metres; above
             the depth noise and below the thinnest brick (9.6 mm lying flat).
-        min_pixels: fewest new pixels that make a brick (after removing isolated specks).
+        min_pixels: fewest pixels of a new blob that make a brick (after removing specks; the
+            smallest brick, 1x1 studs, covers about 50 at the upper camera's 2 mm per pixel).
 
     Raises:
         ValueError: when the two images differ in shape.
@@ -134,9 +135,12 @@ def check_drop(
     new = (((before - after) > min_rise_m) & ((floor_m - after) < RIM_MIN_HEIGHT_M)).astype(np.uint8)
     # An opening removes one-pixel specks: noise, and edges that moved by a pixel if the base crept.
     new = cv2.morphologyEx(new, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    v, u = np.nonzero(new)
-    if len(u) == 0:
+    # The brick is the largest new blob (a drop brings one); what else changed is noise or debris.
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(new, connectivity=8)
+    if count <= 1:
         return DropCheck("not_seen", 0, 0, None)
+    largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    v, u = np.nonzero(labels == largest)
     points = camera.backproject_pixels(u.astype(float), v.astype(float), after[v, u], T_world_camera_est)
     _, rim = _rim(after)
     if rim is not None:
@@ -146,14 +150,15 @@ def check_drop(
         half = inner_size_m / 2.0
         inside = (np.abs(points[:, 0] - basket_xy_m[0]) <= half) & (np.abs(points[:, 1] - basket_xy_m[1]) <= half)
     n_in, n_out = int(inside.sum()), int((~inside).sum())
-    outside_xy = None
-    if n_out:
-        centre = points[~inside, :2].mean(axis=0)
-        if all(math.isfinite(c) for c in centre):
-            outside_xy = (float(centre[0]), float(centre[1]))
-    if n_in >= min_pixels:
-        landed = "in_basket"
-    elif n_out >= min_pixels and outside_xy is not None:
+    centre = points[:, :2].mean(axis=0)
+    outside_xy = (float(centre[0]), float(centre[1])) if all(math.isfinite(c) for c in centre) else None
+    if n_in + n_out < min_pixels:
+        landed, outside_xy = "not_seen", None
+    elif n_in >= n_out:
+        # Most of the blob inside the rim: in the basket (a brick leaning on a wall from outside
+        # has most of itself outside).
+        landed, outside_xy = "in_basket", None
+    elif outside_xy is not None:
         landed = "outside"
     else:
         landed = "not_seen"
