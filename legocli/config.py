@@ -338,9 +338,10 @@ class MissionConfig:
     max_mission_time_s: float = 1200.0
     relook_radius_m: float = 0.06
     slip_backup_m: float = 0.3
-    slip_search_m: float = 0.4
+    # Radius around where a slipped brick should have fallen to look for it (it rolls and bounces).
+    slip_search_m: float = 0.8
     # Drops of one brick (the first included): a drop seen to miss its basket is picked up again.
-    max_drop_attempts: int = 2
+    max_drop_attempts: int = 3
 
 
 @dataclass(frozen=True)
