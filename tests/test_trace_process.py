@@ -7,7 +7,7 @@ import pytest
 from trace_synth import world_and_map, write_synthetic_trace
 
 from legocli.config import Config
-from legocli.trace.process import RecorderProcess, can_start_child, open_recorder
+from legocli.trace.process import RecorderProcess, can_start_child, open_recorder, write_in_process
 from legocli.trace.recorder import Recorder
 from legocli.trace.state import KinematicState
 
@@ -69,14 +69,16 @@ def test_an_error_in_the_child_is_raised_when_the_trace_is_closed(tmp_path):
         rec.close()
 
 
-def test_open_recorder_picks_the_child_unless_this_process_is_daemonic(tmp_path, monkeypatch):
+def test_open_recorder_picks_the_child_unless_told_to_write_in_process(tmp_path, monkeypatch):
     spec, text, world = world_and_map()
     params = dict(seed=0, command="x", map_spec=spec, map_path="m", map_text=text, world=world)
+    monkeypatch.setattr("legocli.trace.process._in_process", False)  # whatever ran before in this process
     assert can_start_child()
     rec = open_recorder(tmp_path / "a.mcap", Config(), capture=_FakeCapture(), **params)
     assert isinstance(rec, RecorderProcess)
     rec.close()
-    monkeypatch.setattr("legocli.trace.process.can_start_child", lambda: False)
+    write_in_process()  # as a sweep worker does
+    assert not can_start_child()
     rec = open_recorder(tmp_path / "b.mcap", Config(), capture=_FakeCapture(), **params)
     assert isinstance(rec, Recorder)
     rec.close()

@@ -17,7 +17,10 @@ def run_seed(job: SeedJob, out_dir: Path) -> dict:
     """
     from legocli.config import config_from_dict
     from legocli.mission.runner import load_inputs, run_episode
+    from legocli.trace.process import write_in_process
 
+    # Every core already runs an episode: a trace writer process per episode would only compete.
+    write_in_process()
     cfg = config_from_dict(job.config)
     map_path = Path(job.map_path) if job.map_path is not None else None
     inputs = load_inputs(cfg, job.seed, map_path)

@@ -11,8 +11,9 @@ written in the episode's process (``tests/test_trace_process.py``).
 
 A run that is killed leaves the child to find its pipe closed: it closes the partial file, which
 the runner never renames to ``trace.mcap``. An error in the child is reported when the episode
-finishes the trace. Where no child may be started (a daemonic process, e.g. a worker of a
-multiprocessing pool), :func:`open_recorder` returns an in-process :class:`Recorder` instead.
+finishes the trace. Where no child may be started (a daemonic process) or none is wanted (the
+workers of a sweep, where every core already runs an episode; see :func:`write_in_process`),
+:func:`open_recorder` returns an in-process :class:`Recorder` instead.
 """
 
 from __future__ import annotations
@@ -34,9 +35,23 @@ BATCH = 64
 _CONTEXT = "spawn"  # a fresh interpreter: forking a process that holds PyBullet and torch is not safe
 
 
+_in_process = False
+
+
+def write_in_process() -> None:
+    """From now on, :func:`open_recorder` in this process gives the in-process recorder.
+
+    For sweep workers: when every core runs an episode, a writer process per episode only competes
+    with them (and costs an interpreter start each).
+    """
+    global _in_process
+    _in_process = True
+
+
 def can_start_child() -> bool:
-    """Whether this process may start a child (daemonic processes may not)."""
-    return not multiprocessing.current_process().daemon
+    """Whether this process may start a trace writer process: not when daemonic (it may not have
+    children), nor after :func:`write_in_process`."""
+    return not (_in_process or multiprocessing.current_process().daemon)
 
 
 class _ChildCapture:
