@@ -90,7 +90,15 @@ def test_ctrl_c_exits_130_and_keeps_what_finished(tmp_path):
     # A terminal's Ctrl-C signals the whole process group: the workers must leave it to the parent.
     cmd = [sys.executable, "-m", "legocli", "sweep", "--seeds", "4", "--jobs", "2", "--quiet"]
     cmd += ["--out", str(tmp_path), "--episode", "legocli.sweep.fakes:slow_episode"]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        cmd,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        # A shell runs background jobs with SIGINT ignored, and Python keeps an ignored SIGINT: give the
+        # sweep the terminal's default, whatever this test process inherited.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 30.0
     while not (tmp_path / "seed-0" / "summary.json").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
