@@ -332,14 +332,25 @@ def oracle_route_cost(
     Raises:
         PlanningError: for more than :data:`MAX_PLAN_BRICKS` bricks or an unknown area or class.
     """
+    return _full_knowledge_cost(map_or_graph, bricks_by_area, roles, visit_empty_areas=False)
+
+
+def _full_knowledge_cost(
+    map_or_graph: Graph | HasGraph,
+    bricks_by_area: Mapping[int, Sequence[int]],
+    roles: NodeRoles | None,
+    visit_empty_areas: bool,
+) -> int:
+    """The exact search from the start knowing every brick, optionally also visiting the empty areas."""
     roles = roles or NodeRoles.report_layout()
     graph = _graph_of(map_or_graph)
     bricks = [(roles.area_node(a), roles.basket_node(c)) for a in sorted(bricks_by_area) for c in bricks_by_area[a]]
     if len(bricks) > MAX_PLAN_BRICKS:
         raise PlanningError(f"the exact search takes at most {MAX_PLAN_BRICKS} bricks, got {len(bricks)}")
-    cost = search_order(distance_matrix(graph), roles.start_node, bricks).cost
+    empty = [roles.area_node(a) for a in roles.areas if not bricks_by_area.get(a)] if visit_empty_areas else []
+    cost = search_order(distance_matrix(graph), roles.start_node, bricks, empty).cost
     if cost >= UNREACHABLE:
-        raise PlanningError("some brick's area or basket cannot be reached from the start")
+        raise PlanningError("some area, or some brick's basket, cannot be reached from the start")
     return round(cost)
 
 
@@ -357,16 +368,7 @@ def explore_all_bound_cost(
     Raises:
         PlanningError: as :func:`oracle_route_cost`.
     """
-    roles = roles or NodeRoles.report_layout()
-    graph = _graph_of(map_or_graph)
-    bricks = [(roles.area_node(a), roles.basket_node(c)) for a in sorted(bricks_by_area) for c in bricks_by_area[a]]
-    if len(bricks) > MAX_PLAN_BRICKS:
-        raise PlanningError(f"the exact search takes at most {MAX_PLAN_BRICKS} bricks, got {len(bricks)}")
-    empty = [roles.area_node(a) for a in roles.areas if not bricks_by_area.get(a)]
-    cost = search_order(distance_matrix(graph), roles.start_node, bricks, empty).cost
-    if cost >= UNREACHABLE:
-        raise PlanningError("some area or basket cannot be reached from the start")
-    return round(cost)
+    return _full_knowledge_cost(map_or_graph, bricks_by_area, roles, visit_empty_areas=True)
 
 
 def oracle_route_length_m(
