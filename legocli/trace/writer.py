@@ -104,18 +104,17 @@ class TraceWriter:
     def _write(self, topic: str, schema_name: str, time_ns: int, data: bytes) -> None:
         if self._closed:
             raise ValueError(f"trace {self.path} is closed")
-        self._mcap.add_message(self._channel(topic, schema_name), log_time=time_ns, data=data, publish_time=time_ns)
+        # Three messages per sample come through here: the channel lookup is the cheap one first.
+        channel = self._channels.get(topic)
+        if channel is None:
+            channel = self._channel(topic, schema_name)
+        self._mcap.add_message(channel, time_ns, data, time_ns)
         if time_ns > self.last_time_ns:
             self.last_time_ns = time_ns
 
     def write_encoded(self, topic: str, time_ns: int, data: bytes) -> None:
         """Write a message already encoded (by an encoder of this writer) on one of the fixed topics."""
-        # The hot path (three messages per sample): the fixed topics' channels exist from the start.
-        if self._closed:
-            raise ValueError(f"trace {self.path} is closed")
-        self._mcap.add_message(self._channels[topic], time_ns, data, time_ns)
-        if time_ns > self.last_time_ns:
-            self.last_time_ns = time_ns
+        self._write(topic, TOPIC_SCHEMAS[topic], time_ns, data)
 
     def tf_encoder(
         self, parents: Sequence[str], children: Sequence[str], constant: np.ndarray | None = None
