@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -33,14 +34,20 @@ FLOOR_PERCENTILE = 95
 """The floor's depth is this percentile of the image's depths (the floor fills most of the view)."""
 
 
-def _rim(depth_m: np.ndarray):
-    """Mask of the pixels at rim height and the minimum-area rectangle of the largest blob of them."""
+class _Rim(NamedTuple):
+    """The basket's rim in one depth image."""
+
+    floor_m: float  # depth of the floor
+    mask: np.ndarray  # pixels at rim height, uint8
+    rect: tuple | None  # minimum-area rectangle of their largest blob, None without any
+
+
+def _rim(depth_m: np.ndarray) -> _Rim:
     floor_m = float(np.percentile(depth_m, FLOOR_PERCENTILE))
     mask = ((floor_m - depth_m) > RIM_MIN_HEIGHT_M).astype(np.uint8)
     contours = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)[0]
-    if not contours:
-        return mask, None
-    return mask, cv2.minAreaRect(max(contours, key=cv2.contourArea))
+    rect = cv2.minAreaRect(max(contours, key=cv2.contourArea)) if contours else None
+    return _Rim(floor_m, mask, rect)
 
 
 def _inside_rect(u_px: np.ndarray, v_px: np.ndarray, rect) -> np.ndarray:
@@ -61,8 +68,12 @@ def register_on_rim(before_m: np.ndarray, after_m: np.ndarray) -> np.ndarray:
     overlaps best is kept. Pixels with nothing mapped onto them get depth 0 (never "new").
     Without a rim in both images the before image is returned as it is.
     """
-    mask_b, rect_b = _rim(before_m)
-    mask_a, rect_a = _rim(after_m)
+    return _register(before_m, _rim(before_m), _rim(after_m))
+
+
+def _register(before_m: np.ndarray, rim_b: _Rim, rim_a: _Rim) -> np.ndarray:
+    mask_b, rect_b = rim_b.mask, rim_b.rect
+    mask_a, rect_a = rim_a.mask, rim_a.rect
     if rect_b is None or rect_a is None:
         return before_m
     h, w = before_m.shape
@@ -129,10 +140,10 @@ def check_drop(
     after = np.asarray(depth_after_m, dtype=np.float64)
     if before.shape != after.shape:
         raise ValueError(f"depth images differ in shape: {before.shape} and {after.shape}")
-    before = register_on_rim(before, after).astype(np.float64)
-    floor_m = float(np.percentile(after, FLOOR_PERCENTILE))
+    rim = _rim(after)
+    before = _register(before, _rim(before), rim).astype(np.float64)
     # New and below rim height: what is left of the walls after registration does not count.
-    new = (((before - after) > min_rise_m) & ((floor_m - after) < RIM_MIN_HEIGHT_M)).astype(np.uint8)
+    new = (((before - after) > min_rise_m) & ((rim.floor_m - after) < RIM_MIN_HEIGHT_M)).astype(np.uint8)
     # An opening removes one-pixel specks: noise, and edges that moved by a pixel if the base crept.
     new = cv2.morphologyEx(new, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     # The brick is the largest new blob (a drop brings one); what else changed is noise or debris.
@@ -142,10 +153,9 @@ def check_drop(
     largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     v, u = np.nonzero(labels == largest)
     points = camera.backproject_pixels(u.astype(float), v.astype(float), after[v, u], T_world_camera_est)
-    _, rim = _rim(after)
-    if rim is not None:
+    if rim.rect is not None:
         # Inside the rim as the image shows it: right even when the pose estimate is off by the creep.
-        inside = _inside_rect(u, v, rim)
+        inside = _inside_rect(u, v, rim.rect)
     else:
         half = inner_size_m / 2.0
         inside = (np.abs(points[:, 0] - basket_xy_m[0]) <= half) & (np.abs(points[:, 1] - basket_xy_m[1]) <= half)
