@@ -302,17 +302,25 @@ class Episode:
         self.driver.reverse(self.cfg.mission.slip_backup_m)
         est = self.loop.relocalize(self.cfg.base.arrival_check_time_s)
         look = self._look((est.x_m, est.y_m, est.yaw_rad))
+        return self._pick_up_near(
+            index,
+            fell_xy,
+            look,
+            "slipped out of the gripper while carrying; not found where it fell",
+            accept=lambda s: s.class_index == rep.estimated_class,
+        )
+
+    def _pick_up_near(self, index: int, near_xy, look: LookResult, not_found: str, accept, match_class=True) -> bool:
+        """Pick a lost brick up again: the detection of ``look`` nearest ``near_xy`` within
+        ``mission.slip_search_m`` that ``accept`` takes; fails with reason ``not_found`` when none is."""
         found = [
-            s
-            for s in look.seen
-            if s.class_index == rep.estimated_class
-            and math.dist(s.xy_world_m, fell_xy) < self.cfg.mission.slip_search_m
+            s for s in look.seen if math.dist(s.xy_world_m, near_xy) < self.cfg.mission.slip_search_m and accept(s)
         ]
         if not found:
-            self._fail(index, rep.area, "slipped out of the gripper while carrying; not found where it fell")
+            self._fail(index, self.result.reports[index].area, not_found)
             return False
-        self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, fell_xy))
-        return self._pick_report(index)
+        self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, near_xy))
+        return self._pick_report(index, match_class)
 
     def _relook(self, index: int, match_class: bool = True) -> bool:
         """Look again at a brick about to be picked; the grasp is planned from this view.
@@ -453,18 +461,16 @@ class Episode:
         half = b.inner_size_m / 2.0 + b.wall_thickness_m
         look = self._look(self._est())
         # Any class: the drop check saw the brick arrive there, and beside a wall it may look different.
-        found = [
-            s
-            for s in look.seen
-            if math.dist(s.xy_world_m, near_xy) < self.cfg.mission.slip_search_m
-            # Seen from above, the basket's own walls look like a brick: nothing on it counts.
-            and max(abs(s.xy_world_m[0] - basket_xy[0]), abs(s.xy_world_m[1] - basket_xy[1])) > half
-        ]
-        if not found:
-            self._fail(index, rep.area, "landed beside its basket; not found there")
-            return False
-        self._pick_views[index] = min(found, key=lambda s: math.dist(s.xy_world_m, near_xy))
-        if not self._pick_report(index, match_class=False):
+        # Seen from above, the basket's own walls look like a brick: nothing on it counts.
+        picked = self._pick_up_near(
+            index,
+            near_xy,
+            look,
+            "landed beside its basket; not found there",
+            accept=lambda s: max(abs(s.xy_world_m[0] - basket_xy[0]), abs(s.xy_world_m[1] - basket_xy[1])) > half,
+            match_class=False,
+        )
+        if not picked:
             return False
         return self._store_report(index, approach=not self._within_reach(basket_xy))
 
