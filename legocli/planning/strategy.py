@@ -6,13 +6,15 @@ with a brick: go to the basket of its class, exploring every unvisited area the 
 area explored and found empty (or emptied) has a known count of 0 and is never chosen again (the
 original could select such an area forever).
 
-``plan`` goes beyond the report: an exact search over the orders of pick-ups and deliveries, one
-brick carried at a time (:mod:`legocli.planning.order_search`), minimising the route on the graph.
-Before every area is explored, each unvisited area counts as a place to explore holding one
-expected brick of unknown class; the decision is redone after every exploration. Once every area
-has been explored the order is the exact optimum. (Measured with :mod:`legocli.planning.dry_run`
-over random worlds: planning as if unvisited areas were empty is worse than greedy, because it
-explores late and then has to come back; the expected brick fixes that.)
+``plan`` goes beyond the report: it takes the step that minimises the expected route on the graph,
+one brick carried at a time. While some area is unexplored, an expectimax search weighs every
+count (0-3, each as likely) that each unexplored area may hold
+(:mod:`legocli.planning.explore_search`); once every area is explored, the exact optimum
+order of the known work (:mod:`legocli.planning.order_search`). The decision is redone after
+every step. (Measured with :mod:`legocli.planning.dry_run` over random worlds: planning as if
+unvisited areas were empty is worse than greedy, because it explores late and then has to come
+back; planning for one expected brick of unknown class in each is better than greedy, and the
+expectimax better still.)
 
 :func:`oracle_route_length_m` is the optimum given the true bricks of every area (scoring only).
 
@@ -34,6 +36,7 @@ from typing import Protocol
 import numpy as np
 
 from legocli.errors import PlanningError
+from legocli.planning.explore_search import UNIFORM_0_TO_3, explore_search
 from legocli.planning.graph import Graph, dijkstra, path_weight, shortest_path
 from legocli.planning.order_search import UNREACHABLE, search_order
 
@@ -263,12 +266,18 @@ def _graph_of(map_or_graph: Graph | HasGraph) -> Graph:
     return map_or_graph if isinstance(map_or_graph, Graph) else map_or_graph.graph()
 
 
-def plan_decision(graph: Graph, state: StrategyState, roles: NodeRoles | None = None) -> Decision:
-    """The first step of the least-cost order of the work (exact search, see the module docstring).
+def plan_decision(
+    graph: Graph,
+    state: StrategyState,
+    roles: NodeRoles | None = None,
+    count_prior: Sequence[float] = UNIFORM_0_TO_3,
+) -> Decision:
+    """The first step of the least expected route (see the module docstring).
 
-    Known bricks are planned exactly; each unvisited area is a place to explore holding one
-    expected brick of unknown class (:mod:`legocli.planning.order_search`). The caller re-decides
-    after every exploration, so the plan always uses what is known.
+    While some area is unexplored, :func:`legocli.planning.explore_search.explore_search` weighs
+    every count it may hold (``count_prior``); once all are explored, the exact order of the known
+    work (:func:`legocli.planning.order_search.search_order`). The caller re-decides after every
+    step, so the plan always uses what is known.
 
     Raises:
         PlanningError: for an inconsistent state or more than :data:`MAX_PLAN_BRICKS` known bricks.
@@ -281,20 +290,16 @@ def plan_decision(graph: Graph, state: StrategyState, roles: NodeRoles | None = 
         raise PlanningError(f"the exact search takes at most {MAX_PLAN_BRICKS} bricks, got {len(known)}")
     reach = d[state.node] < UNREACHABLE
     unvisited = [roles.area_node(a) for a in roles.areas if a not in state.visited and reach[roles.area_node(a)]]
-    result = search_order(
-        d,
-        state.node,
-        [(roles.area_node(a), roles.basket_node(c)) for a, c in known],
-        unvisited,
-        None if state.carried_class is None else roles.basket_node(state.carried_class),
-        roles.basket_nodes,
-        expect_unknown=True,
-    )
-    first = result.first
+    bricks = [(roles.area_node(a), roles.basket_node(c)) for a, c in known]
+    carried = None if state.carried_class is None else roles.basket_node(state.carried_class)
+    if unvisited:
+        first = explore_search(d, state.node, bricks, unvisited, carried, roles.basket_nodes, count_prior).first
+    else:
+        first = search_order(d, state.node, bricks, carried_basket=carried).first
     if first is None:
         return _done(state, roles)
     if first.kind == "deliver":
-        return _decision(graph, roles, state, "deliver", roles.basket_node(state.carried_class), state.carried_class)
+        return _decision(graph, roles, state, "deliver", carried, state.carried_class)
     if first.brick is None:
         return _decision(graph, roles, state, "explore", first.area_node, None)
     area, cls = known[first.brick]
