@@ -27,8 +27,9 @@ decision, milliseconds to a few tenths of a second in pure Python. Once every ar
 there is nothing left to weigh; :func:`legocli.planning.order_search.search_order` then gives the
 exact optimum much faster, and :mod:`legocli.planning.strategy` uses it.
 
-Measured with ``benchmarks/bench_routes.py`` (1000 random worlds per map): the mean route over the
-oracle's drops by 0.005-0.012 against planning for one expected brick per unexplored area.
+Measured with ``benchmarks/bench_routes.py`` (1000 random worlds per map), the mean of route over
+oracle against planning for one expected brick in each unexplored area: shipped map 1.147 (was
+1.158), ring 1.131 (1.136), corridor 1.053 (1.065), cluster 1.054 (1.060).
 """
 
 from __future__ import annotations
