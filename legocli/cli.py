@@ -166,8 +166,9 @@ def cli() -> None:
     type=click.Choice(["greedy", "plan"]),
     default="greedy",
     show_default=True,
-    help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan searches the best order "
-    "of pick-ups and deliveries once the areas are known.",
+    help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
+    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
+    "and deliveries once every area is known (shorter routes on average).",
 )
 @FAULTS
 @CLASSIFIER
