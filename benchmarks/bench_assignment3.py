@@ -6,7 +6,8 @@ Usage: python benchmarks/bench_assignment3.py [--seeds 30] [--maps maps/assignme
 For every map and strategy: bricks in the basket of their true class, localization error max and
 median, classification accuracy per resting pose, bricks moved but not delivered (from ground
 truth: any brick whose final pose differs from its initial one by more than 5 mm and that was not
-picked), and mean route / oracle length.
+picked), and route / oracle length: the mean of the per-seed ratios with its standard error, and
+the ratio of the total lengths.
 """
 
 from __future__ import annotations
@@ -61,11 +62,12 @@ def main() -> None:
                 by_pose: dict[str, list[bool]] = {}
                 for b in bricks:
                     by_pose.setdefault(b.get("true_pose", "?"), []).append(b["correct_class"])
-                ratios = [
-                    r["summary"]["route_length_m"] / r["summary"]["oracle_route_length_m"]
+                routes = [
+                    (r["summary"]["route_length_m"], r["summary"]["oracle_route_length_m"])
                     for r in rows
                     if r["summary"]["oracle_route_length_m"] and r["summary"]["route_length_m"] is not None
                 ]
+                ratios = [route / oracle for route, oracle in routes]
                 print(f"== {map_path} / {strategy}: {args.seeds} seeds, {len(bricks)} bricks")
                 print(
                     f"   in the basket of their true class: {right}/{len(bricks)} = {right / max(1, len(bricks)):.1%}"
@@ -79,8 +81,12 @@ def main() -> None:
                 poses = ", ".join(f"{p} {sum(v)}/{len(v)}" for p, v in sorted(by_pose.items()))
                 print(f"   classification: {acc:.1%} ({poses})")
                 print(f"   bricks moved but not delivered: {sum(r['moved_unhandled'] for r in rows)}")
-                if ratios:
-                    print(f"   route / oracle: mean {statistics.mean(ratios):.3f}")
+                if len(ratios) > 1:
+                    # The standard error says how far a mean over this many worlds may be from the
+                    # average (benchmarks/bench_routes.py takes it over 1000 worlds, graph only).
+                    spread = statistics.stdev(ratios) / len(ratios) ** 0.5
+                    total = sum(r for r, _ in routes) / sum(o for _, o in routes)
+                    print(f"   route / oracle: mean {statistics.mean(ratios):.3f} ± {spread:.3f}, total {total:.3f}")
                 print(
                     f"   mission time median {statistics.median(r['summary']['mission_time_s'] for r in rows):.0f} s, "
                     f"real-time factor median {statistics.median(r['summary']['real_time_factor'] for r in rows):.0f}",
