@@ -17,7 +17,8 @@ def _search(graph: Graph, node: int, unexplored, carried, baskets, prior, bricks
 
 
 def test_one_area_on_a_line_known_answer():
-    # 0 --100-- area 1 --200-- basket 2. c bricks cost 100 + 200 + 400 (c - 1) after exploring.
+    # 0 --100-- area 1 --200-- basket 2. After driving there (100), c >= 1 bricks cost
+    # 200 + 400 (c - 1) (deliver, then back and forth), no brick costs nothing.
     line = Graph(3, [(0, 1, 100), (1, 2, 200)])
     half = _search(line, 0, [1], None, [2], (0.5, 0.5))
     assert half.first.kind == "visit" and half.first.area_node == 1
@@ -29,9 +30,11 @@ def test_one_area_on_a_line_known_answer():
 @pytest.mark.parametrize(
     ("prior", "kind", "cost"),
     [
-        # Always empty: look on the way (600 + 600), never come back.
+        # Always empty: look first (600, then 600 to the basket: 200 more than the direct 1000), never
+        # come back; delivering first would cost 1000 + 600.
         ((1.0,), "visit", 1200),
-        # Always one brick: it cannot be picked while carrying, so deliver first (1000), then 600 + 600 + 600.
+        # Always one brick: it cannot be picked while carrying, so deliver first (1000), then look and
+        # pick (600) and deliver it (600).
         ((0.0, 1.0), "deliver", 2200),
         # Either, equally likely: looking first costs 1200 + 0.5 * 1200 = 1800, delivering first 1000 + 600 + 300.
         ((0.5, 0.5), "visit", 1800),
@@ -73,3 +76,20 @@ def test_the_expected_cost_is_what_following_the_plan_costs_on_average():
 def test_nothing_to_do():
     line = Graph(2, [(0, 1, 100)])
     assert _search(line, 0, [], None, [1], (1.0,)).first is None
+
+
+def test_a_brick_of_unknown_class_goes_to_the_mean_basket():
+    # 0 --100-- area 1, whose one brick (always one) goes to basket 2 (100 away) or 3 (300 away):
+    # 100 + (100 + 300) / 2, the mean over the baskets, not the nearest or the farthest.
+    fork = Graph(4, [(0, 1, 100), (1, 2, 100), (1, 3, 300)])
+    result = _search(fork, 0, [1], None, [2, 3], (0.0, 1.0))
+    assert result.first.kind == "visit"
+    assert result.cost == pytest.approx(300)
+
+
+def test_equal_routes_go_to_the_first_area_listed():
+    # Two areas at the same distance, the same expected work: the first listed is chosen, whatever
+    # the order.
+    star = Graph(4, [(0, 1, 100), (0, 2, 100), (0, 3, 100)])
+    assert _search(star, 0, [1, 2], None, [3], (0.5, 0.5)).first.area_node == 1
+    assert _search(star, 0, [2, 1], None, [3], (0.5, 0.5)).first.area_node == 2

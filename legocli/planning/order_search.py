@@ -10,9 +10,8 @@ The least total cost is a dynamic programme over subsets of tasks (Held and Karp
 programming approach to sequencing problems", J. SIAM 10, 1962): ``J[mask, loc]`` is the least
 cost of the tasks in ``mask`` from node ``loc``; a task may run when its bits are all in ``mask``.
 O(2^B * T * V) for B task bits, T task variants and V nodes; at most 12 known bricks (16 bits with
-four areas to visit) keep it to milliseconds. The result is the
-exact optimum when everything is known; what unexplored areas may hold is weighed by
-:mod:`legocli.planning.explore_search`.
+four areas to visit) keep it to milliseconds. The result is the exact optimum when everything is
+known; what unexplored areas may hold is weighed by :mod:`legocli.planning.explore_search`.
 """
 
 from __future__ import annotations

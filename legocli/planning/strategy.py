@@ -11,9 +11,9 @@ one brick carried at a time. While some area is unexplored, an expectimax search
 count (0-3, each as likely) that each unexplored area may hold
 (:mod:`legocli.planning.explore_search`); once every area is explored, the exact optimum
 order of the known work (:mod:`legocli.planning.order_search`). The decision is redone after
-every step. (Measured with :mod:`legocli.planning.dry_run` over random worlds: planning as if
-unvisited areas were empty is worse than greedy, because it explores late and then has to come
-back; planning for one expected brick of unknown class in each is better than greedy, and the
+every step. (Measured with ``benchmarks/bench_routes.py``: planning as if unvisited areas were
+empty is worse than greedy, because it explores late and then has to come back; planning for one
+expected brick of unknown class in each, the model before this one, is better than greedy, and the
 expectimax better still.)
 
 :func:`oracle_route_length_m` is the optimum given the true bricks of every area (scoring only).
@@ -300,8 +300,10 @@ def plan_decision(
         return _done(state, roles)
     if first.kind == "deliver":
         return _decision(graph, roles, state, "deliver", carried, state.carried_class)
-    if first.brick is None:
+    if first.kind == "visit":
         return _decision(graph, roles, state, "explore", first.area_node, None)
+    if first.kind != "brick":  # "unknown" steps only ever follow an exploration inside the search
+        raise PlanningError(f"the search returned a first step of kind {first.kind!r}")
     area, cls = known[first.brick]
     return _decision(graph, roles, state, "pick", roles.area_node(area), cls)
 
