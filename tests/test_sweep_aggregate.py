@@ -3,6 +3,7 @@
 import pytest
 
 from legocli.catalog import NUM_CLASSES
+from legocli.formats.sweep_tables import aggregate_rows
 from legocli.sweep.aggregate import (
     aggregate,
     column_stats,
@@ -161,3 +162,13 @@ def test_column_stats_counts_booleans_and_kpis():
     assert stats["mission_time_s"]["median"] == 15.0
     assert stats["KPI-1-1_mission_time_s"]["n"] == 2
     assert "error" not in stats
+
+
+def test_the_route_ratio_keeps_its_decimals_in_the_table():
+    summaries = [
+        _summary([_brick(0, 0)], route_length_m=10.0, oracle_route_length_m=10.0),
+        _summary([_brick(0, 0)], route_length_m=10.04, oracle_route_length_m=10.0),
+    ]
+    agg = aggregate([{"seed": s, "status": "ok", "peak_rss_mib": 1.0} for s in (0, 1)], summaries)
+    row = next(r for r in aggregate_rows({"aggregate": agg}) if r[0] == "route length / oracle")
+    assert row[2:6] == ["1.002", "1.002", "1.004", "1.004"]

@@ -47,6 +47,8 @@ def _value(unit: str, value) -> str:
         return f"{value:.1%}"
     if unit == "x":
         return f"{value:.0f}×"
+    if unit == "ratio":  # near 1, where three significant digits would print 1.0019 as "1"
+        return f"{value:.3f}"
     return f"{value:.3g}"
 
 
@@ -91,7 +93,7 @@ def aggregate_rows(doc: dict) -> list[list[str]]:
     if route is None:
         rows.append(["route length / oracle", "0", "—", "—", "—", "—", "no route choice"])
     else:
-        rows.append(_stats("route length / oracle", route["ratio_to_oracle"], ""))
+        rows.append(_stats("route length / oracle", route["ratio_to_oracle"], "ratio"))
         rows.append(_proportion("route optimal", route["optimal"]))
     timing = agg["timing"]
     rows.append(_stats("real-time factor", timing["real_time_factor"], "x"))

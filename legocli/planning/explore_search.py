@@ -32,7 +32,7 @@ gives the exact optimum much faster, and :mod:`legocli.planning.strategy` uses i
 
 Measured with ``benchmarks/bench_routes.py`` (seeds 0-999 per map), the mean of route over oracle
 against the model this replaced (one expected brick of unknown class in each unexplored area):
-shipped map 1.147 (was 1.158), ring 1.131 (1.136), corridor 1.053 (1.065), cluster 1.054 (1.060).
+shipped map 1.147 (was 1.158), ring 1.131 (1.136), corridor 1.053 (1.065), cluster 1.055 (1.060).
 """
 
 from __future__ import annotations
