@@ -7,6 +7,13 @@ import pybullet as pb
 from legocli.config import BasketConfig
 
 BASKET_RGBA = (0.35, 0.35, 0.40, 1.0)
+FLOOR_COLLISION_DEPTH_M = 0.10
+"""How far the floor plate's collision box reaches below its top. A brick released from the carry
+pose falls ~0.7 m and meets the floor at ~3.7 m/s, about 3 cm per physics step at 120 Hz: through
+a plate 1 cm thick it ends a step below it, where the contact pushes it further down (measured:
+bricks resting 1-6 cm under the ground). A box that deep is never crossed in one step, so the
+contact always pushes up. It reaches under the ground plane, where nothing else is; the visual
+plate stays as thin as the walls."""
 
 
 def add_basket(client: int, x_m: float, y_m: float, cfg: BasketConfig) -> int:
@@ -14,18 +21,24 @@ def add_basket(client: int, x_m: float, y_m: float, cfg: BasketConfig) -> int:
     h, t, half = cfg.wall_height_m, cfg.wall_thickness_m, cfg.inner_size_m / 2.0
     outer = half + t
     # (half extents, centre offset) of floor and walls
-    parts = [
-        ((outer, outer, t / 2.0), (0.0, 0.0, t / 2.0)),
+    walls = [
         ((t / 2.0, outer, h / 2.0), (half + t / 2.0, 0.0, h / 2.0)),
         ((t / 2.0, outer, h / 2.0), (-half - t / 2.0, 0.0, h / 2.0)),
         ((half, t / 2.0, h / 2.0), (0.0, half + t / 2.0, h / 2.0)),
         ((half, t / 2.0, h / 2.0), (0.0, -half - t / 2.0, h / 2.0)),
     ]
+    floor_depth = FLOOR_COLLISION_DEPTH_M
+    collision_parts = [((outer, outer, floor_depth / 2.0), (0.0, 0.0, t - floor_depth / 2.0)), *walls]
+    visual_parts = [((outer, outer, t / 2.0), (0.0, 0.0, t / 2.0)), *walls]
+    col = pb.createCollisionShapeArray(
+        [pb.GEOM_BOX] * len(collision_parts),
+        halfExtents=[list(p[0]) for p in collision_parts],
+        collisionFramePositions=[list(p[1]) for p in collision_parts],
+        physicsClientId=client,
+    )
+    parts = visual_parts
     extents = [list(p[0]) for p in parts]
     offsets = [list(p[1]) for p in parts]
-    col = pb.createCollisionShapeArray(
-        [pb.GEOM_BOX] * len(parts), halfExtents=extents, collisionFramePositions=offsets, physicsClientId=client
-    )
     vis = pb.createVisualShapeArray(
         [pb.GEOM_BOX] * len(parts),
         halfExtents=extents,
