@@ -58,6 +58,18 @@ def test_a_brick_on_the_basket_floor_is_in_the_basket_even_beside_others():
     assert check.landed == "in_basket" and check.inside_px > 100 and check.outside_px == 0
 
 
+def test_a_brick_dropped_onto_another_one_is_in_the_basket():
+    # Two tall bricks of one class: the second lands on the first and its top stands higher than
+    # the rim test's height (7 cm), though well inside the walls.
+    cam, T = _camera()
+    tall = (-0.03, 0.03, -0.03, 0.03, 0.045)
+    on_top = (-0.02, 0.04, -0.035, 0.025, 0.085)
+    before = _heights(cam, T, _basket([tall]))
+    after = _heights(cam, T, _basket([tall, on_top]))
+    check = _check(before, after, cam, T)
+    assert check.landed == "in_basket" and check.inside_px > 100 and check.outside_px == 0
+
+
 def test_a_brick_beside_the_basket_is_outside_and_located():
     cam, T = _camera()
     before = _heights(cam, T, _basket())

@@ -32,6 +32,10 @@ RIM_MIN_HEIGHT_M = 0.07
 """Pixels this far above the floor are the basket's walls (10 cm); no brick stands that high."""
 FLOOR_PERCENTILE = 95
 """The floor's depth is this percentile of the image's depths (the floor fills most of the view)."""
+WALL_MARGIN_PX = 12
+"""Pixels at rim height this far inside the rim's outer rectangle are not wall: a brick dropped on
+another one in the basket reaches that high (two 2x2 bricks stack to ~7.6 cm). The walls are 1 cm
+(5 px) thick; the margin adds what is left of their top edges after registration."""
 
 
 class _Rim(NamedTuple):
@@ -142,8 +146,15 @@ def check_drop(
         raise ValueError(f"depth images differ in shape: {before.shape} and {after.shape}")
     rim = _rim(after)
     before = _register(before, _rim(before), rim).astype(np.float64)
-    # New and below rim height: what is left of the walls after registration does not count.
-    new = (((before - after) > min_rise_m) & ((rim.floor_m - after) < RIM_MIN_HEIGHT_M)).astype(np.uint8)
+    # What is left of the walls after registration does not count: new pixels at rim height only
+    # count well inside the rim, where a brick dropped onto another one may reach that high.
+    keep = (rim.floor_m - after) < RIM_MIN_HEIGHT_M
+    if rim.rect is not None:
+        (cx, cy), (w, h), angle_deg = rim.rect
+        interior = ((cx, cy), (max(w - 2 * WALL_MARGIN_PX, 0.0), max(h - 2 * WALL_MARGIN_PX, 0.0)), angle_deg)
+        v_all, u_all = np.indices(after.shape)
+        keep |= _inside_rect(u_all.astype(float), v_all.astype(float), interior)
+    new = (((before - after) > min_rise_m) & keep).astype(np.uint8)
     # An opening removes one-pixel specks: noise, and edges that moved by a pixel if the base crept.
     new = cv2.morphologyEx(new, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     # The brick is the largest new blob (a drop brings one); what else changed is noise or debris.
