@@ -39,6 +39,27 @@ def basket_containing(position_m, baskets_xy, inner_size_m: float, wall_height_m
     return None
 
 
+PILED_ALLOWANCE_M = 0.10
+"""How far above the walls' top a brick's centre may be and still count as in the basket. A brick
+dropped onto another one of its class rests inside the walls but can stand higher than them (seen:
+a 2x2x2 on another, its centre 2 cm above the rim); what keeps it in is its xy inside the inner
+square. Nothing is held at the end of a mission, so only a brick stuck higher up is refused."""
+
+
+def delivered_basket(final_pose: dict, brick_class: int, baskets_xy, basket_cfg) -> int | None:
+    """The basket a brick rests in at the end (from its final ground-truth pose), or None.
+
+    Args:
+        final_pose: ``position`` (m) and ``orientation_xyzw`` of the brick's origin in the world.
+        brick_class: its class (for the offset of its centre).
+        baskets_xy: basket centres (x, y), metres, index = class.
+        basket_cfg: :class:`legocli.config.BasketConfig`.
+    """
+    centre = true_centre(final_pose["position"], final_pose["orientation_xyzw"], brick_class)
+    top_m = basket_cfg.wall_height_m + PILED_ALLOWANCE_M
+    return basket_containing(centre, baskets_xy, basket_cfg.inner_size_m, top_m)
+
+
 def match_reports(result: EpisodeResult, world: WorldSpec) -> list[tuple[int | None, int | None]]:
     """Pair reports with true bricks of the same area, closest pairs first (one to one).
 
@@ -83,10 +104,7 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
             row["true_xy"] = list(true_centre_xy(b.position_m, b.orientation_xyzw, b.brick_class))
             if with_baskets and bi < len(result.final_bricks):
                 final = result.final_bricks[bi]
-                centre = true_centre(final["position"], final["orientation_xyzw"], b.brick_class)
-                row["delivered_basket"] = basket_containing(
-                    centre, baskets_xy, basket_cfg.inner_size_m, basket_cfg.wall_height_m
-                )
+                row["delivered_basket"] = delivered_basket(final, b.brick_class, baskets_xy, basket_cfg)
                 row["in_right_basket"] = row["delivered_basket"] == b.brick_class
         if ri is not None:
             rep = result.reports[ri]
