@@ -22,7 +22,7 @@ from concurrent.futures import ProcessPoolExecutor
 from legocli.mission.episode import Episode
 from legocli.mission.outputs import build_summary
 from legocli.mission.runner import default_map, load_inputs, make_config
-from legocli.mission.scoring import basket_containing
+from legocli.mission.scoring import delivered_basket
 
 
 def one(args: tuple[str, str, int]) -> dict:
@@ -36,9 +36,7 @@ def one(args: tuple[str, str, int]) -> dict:
     # move a brick, and only the one it delivers).
     moved = 0
     for b, final in zip(inputs.world.bricks, result.final_bricks, strict=True):
-        in_basket = basket_containing(
-            final["position"], inputs.map_spec.baskets_xy, cfg.baskets.inner_size_m, cfg.baskets.wall_height_m + 0.05
-        )
+        in_basket = delivered_basket(final, b.brick_class, inputs.map_spec.baskets_xy, cfg.baskets)
         if in_basket is None and math.dist(b.position_m, final["position"]) > 0.005:
             moved += 1
     return {"summary": s, "poses": [b.pose for b in inputs.world.bricks], "moved_unhandled": moved}

@@ -11,7 +11,7 @@ from legocli.cli import cli
 from legocli.mission.episode import Episode
 from legocli.mission.outputs import WALL_CLOCK_FIELDS, build_summary
 from legocli.mission.runner import load_inputs, make_config
-from legocli.mission.scoring import basket_containing
+from legocli.mission.scoring import delivered_basket
 
 pytestmark = pytest.mark.slow
 
@@ -37,9 +37,7 @@ def test_every_brick_in_its_basket_and_no_other_brick_moved(seed, strategy):
         assert b["correct_class"]
     # Ground truth: a brick that is not in a basket at the end has not moved (here: none).
     for placed, final in zip(inputs.world.bricks, result.final_bricks, strict=True):
-        in_basket = basket_containing(
-            final["position"], inputs.map_spec.baskets_xy, cfg.baskets.inner_size_m, cfg.baskets.wall_height_m + 0.05
-        )
+        in_basket = delivered_basket(final, placed.brick_class, inputs.map_spec.baskets_xy, cfg.baskets)
         assert in_basket is not None or math.dist(placed.position_m, final["position"]) < 0.005
     assert summary["route_length_m"] >= summary["oracle_route_length_m"] - 1e-9
     assert summary["strategy"] == strategy
