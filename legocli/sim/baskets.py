@@ -28,22 +28,19 @@ def add_basket(client: int, x_m: float, y_m: float, cfg: BasketConfig) -> int:
         ((half, t / 2.0, h / 2.0), (0.0, -half - t / 2.0, h / 2.0)),
     ]
     floor_depth = FLOOR_COLLISION_DEPTH_M
-    collision_parts = [((outer, outer, floor_depth / 2.0), (0.0, 0.0, t - floor_depth / 2.0)), *walls]
-    visual_parts = [((outer, outer, t / 2.0), (0.0, 0.0, t / 2.0)), *walls]
+    collision = [((outer, outer, floor_depth / 2.0), (0.0, 0.0, t - floor_depth / 2.0)), *walls]
+    visual = [((outer, outer, t / 2.0), (0.0, 0.0, t / 2.0)), *walls]
     col = pb.createCollisionShapeArray(
-        [pb.GEOM_BOX] * len(collision_parts),
-        halfExtents=[list(p[0]) for p in collision_parts],
-        collisionFramePositions=[list(p[1]) for p in collision_parts],
+        [pb.GEOM_BOX] * len(collision),
+        halfExtents=[list(e) for e, _ in collision],
+        collisionFramePositions=[list(o) for _, o in collision],
         physicsClientId=client,
     )
-    parts = visual_parts
-    extents = [list(p[0]) for p in parts]
-    offsets = [list(p[1]) for p in parts]
     vis = pb.createVisualShapeArray(
-        [pb.GEOM_BOX] * len(parts),
-        halfExtents=extents,
-        visualFramePositions=offsets,
-        rgbaColors=[list(BASKET_RGBA)] * len(parts),
+        [pb.GEOM_BOX] * len(visual),
+        halfExtents=[list(e) for e, _ in visual],
+        visualFramePositions=[list(o) for _, o in visual],
+        rgbaColors=[list(BASKET_RGBA)] * len(visual),
         physicsClientId=client,
     )
     return pb.createMultiBody(0, col, vis, basePosition=[x_m, y_m, 0.0], physicsClientId=client)
