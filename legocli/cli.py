@@ -13,48 +13,9 @@ from pathlib import Path
 import click
 
 from legocli import __version__
+from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
 from legocli.config import FAULT_PROFILES
 from legocli.errors import LegoError
-
-EXIT_DONE = 0
-EXIT_INCOMPLETE = 1
-EXIT_BAD_INPUT = 2
-
-
-def error_line(message: object) -> str:
-    """``legocli: error: <message>`` as one printable line: control characters (a path's newline) escaped."""
-    text = str(message)
-    printable = "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
-    return f"legocli: error: {printable}"
-
-
-EXIT_INTERRUPTED = 130
-
-
-def run_reporting_errors(fn, writing: str, **options):
-    """Run a command body: a LegoError or an unwritable file is one line on stderr and exit 2,
-    Ctrl-C exits 130. Returns what ``fn`` returns.
-
-    Args:
-        fn: the command body, called with ``options``.
-        writing: what the command writes, for the message of an ``OSError`` ("the outputs").
-    """
-    try:
-        return fn(**options)
-    except LegoError as err:
-        click.echo(error_line(err), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except OSError as err:
-        click.echo(error_line(f"cannot write {writing}: {err}"), err=True)
-        sys.exit(EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
-        click.echo("legocli: interrupted", err=True)
-        sys.exit(EXIT_INTERRUPTED)
-
-
-def _fail(err: LegoError) -> None:
-    click.echo(error_line(err), err=True)
-    sys.exit(EXIT_BAD_INPUT)
 
 
 class _Group(click.Group):
@@ -222,7 +183,7 @@ def run(
             except OSError as err:
                 raise OutputError(f"--out {out}: cannot write the outputs ({err.strerror or err})") from None
     except LegoError as err:
-        _fail(err)
+        fail(err)
     if not quiet:
         from legocli.formats.tables import bricks_table, kpi_table
 
@@ -266,7 +227,7 @@ def world(assignment: int, seed: int, map_path: Path | None, out_file: Path) -> 
         except OSError as err:
             raise OutputError(f"--output {out_file}: cannot write the file ({err.strerror or err})") from None
     except LegoError as err:
-        _fail(err)
+        fail(err)
     click.echo(f"wrote {out_file} ({len(spec.bricks)} bricks)")
 
 

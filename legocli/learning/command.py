@@ -19,8 +19,8 @@ def _default_out(name: str) -> Path:
 
 
 def _run_reporting_errors(fn, **options) -> None:
-    """Run a command body with the CLI's one-line errors (see ``legocli.cli.run_reporting_errors``)."""
-    from legocli.cli import run_reporting_errors
+    """Run a command body with the CLI's one-line errors (see :func:`legocli.cli_support.run_reporting_errors`)."""
+    from legocli.cli_support import run_reporting_errors
 
     run_reporting_errors(fn, "the outputs", **options)
 

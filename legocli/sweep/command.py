@@ -16,9 +16,10 @@ from pathlib import Path
 
 import click
 
-EXIT_DONE = 0
-EXIT_SEED_FAILED = 1
-EXIT_INTERRUPTED = 130
+from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, EXIT_INTERRUPTED
+
+EXIT_SEED_FAILED = EXIT_INCOMPLETE
+"""Exit code when a seed raised or timed out."""
 DEFAULT_TIMEOUT_S = 600.0
 DEFAULT_EPISODE = "legocli.sweep.episode:run_seed"
 MAX_SEED = 2**32 - 1
@@ -45,12 +46,6 @@ class _FaultProfile(click.ParamType):
         if value not in FAULT_PROFILES:
             self.fail(f"{value!r} is not one of {', '.join(map(repr, FAULT_PROFILES))}.", param, ctx)
         return value
-
-
-def _error_line(message: object) -> str:
-    from legocli.cli import error_line  # the CLI's one format of an error line
-
-    return error_line(message)
 
 
 def _config(assignment: int, strategy: str | None, faults: str = "none"):
@@ -220,7 +215,7 @@ def sweep_command(**options) -> None:
     exceeds --episode-timeout is recorded with its error and the `legocli run` command that
     reproduces it. Ctrl-C stops the sweep and keeps what finished; --resume goes on from there.
     """
-    from legocli.cli import run_reporting_errors
+    from legocli.cli_support import run_reporting_errors
 
     sys.exit(run_reporting_errors(_sweep, "the sweep's files", **options))
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import click
 
+from legocli.cli_support import fail
 from legocli.errors import LegoError
 
 EXIT_MISMATCH = 1
@@ -32,13 +33,6 @@ class _Size(click.ParamType):
         if w < 16 or h < 16 or w % 2 or h % 2:
             self.fail(f"expected even sizes of at least 16 px, got {value!r}", param, ctx)
         return (w, h)
-
-
-def _fail(err: Exception) -> None:
-    from legocli.cli import error_line  # the CLI's one format of an error line
-
-    click.echo(error_line(err), err=True)
-    sys.exit(getattr(err, "exit_code", 2))
 
 
 @click.command()
@@ -93,7 +87,7 @@ def replay_command(
     try:
         trace = read_trace(trace_path)
     except LegoError as err:
-        _fail(err)
+        fail(err)
     out = Console(quiet=quiet)
     out.print(header(trace))
     out.print(timeline_table(trace))
@@ -111,9 +105,9 @@ def replay_command(
         if verify:
             _verify(trace, Console(), status)
     except LegoError as err:
-        _fail(err)
+        fail(err)
     except OSError as err:
-        _fail(LegoError(str(err)))
+        fail(LegoError(str(err)))
 
 
 def _video(trace, path: Path, size: tuple[int, int], fps: float, speed: float, status) -> int:
