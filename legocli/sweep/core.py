@@ -23,7 +23,7 @@ from pathlib import Path
 from legocli.formats.atomic import write_text_atomic
 from legocli.formats.sweep_tables import csv_columns
 from legocli.sweep.aggregate import aggregate, column_stats, episode_success
-from legocli.sweep.executors import SweepExecutor
+from legocli.sweep.executor_base import SweepExecutor
 from legocli.sweep.job import EpisodeFn, Outcome, SeedJob, run_command
 
 POLL_S = 0.25

@@ -16,7 +16,7 @@ import secrets
 from concurrent.futures import Future
 
 from legocli.errors import LegoError
-from legocli.sweep.executors import SweepExecutor, default_jobs
+from legocli.sweep.executor_base import SweepExecutor, default_jobs
 from legocli.sweep.job import EpisodeFn, SeedJob, execute_job
 
 

@@ -12,7 +12,7 @@ import os
 from concurrent.futures import Future
 
 from legocli.errors import LegoError
-from legocli.sweep.executors import SweepExecutor, default_jobs
+from legocli.sweep.executor_base import SweepExecutor, default_jobs
 from legocli.sweep.job import EpisodeFn, SeedJob, execute_job
 
 LOOPBACK_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"

@@ -10,6 +10,10 @@ hung worker then breaks only that slot's pool (a pool with several workers fails
 flight when one of its processes dies), and a crash is blamed on exactly the seed it ran. Workers
 start with the ``forkserver`` method (``spawn`` where there is none), never ``fork``: a forked
 copy of a parent that holds threads or a PyBullet client is not safe.
+
+The interface is in :mod:`legocli.sweep.executor_base`, which the dask and ray executors
+(:mod:`~legocli.sweep.executor_dask`, :mod:`~legocli.sweep.executor_ray`) build on;
+:func:`make_executor` imports them only when asked for, so they never import this module back.
 """
 
 from __future__ import annotations
@@ -20,51 +24,12 @@ import signal
 from concurrent.futures import Future, ProcessPoolExecutor
 
 from legocli.errors import LegoError
+from legocli.sweep.executor_base import SweepExecutor, default_jobs
 from legocli.sweep.job import EpisodeFn, SeedJob, execute_job
 
+__all__ = ["EXECUTORS", "LocalExecutor", "SweepExecutor", "default_jobs", "make_executor"]
+
 EXECUTORS = ("local", "dask", "ray")
-
-
-class SweepExecutor:
-    """Interface of an executor; use it as a context manager (start on enter, close on exit).
-
-    Attributes:
-        name: ``local``, ``dask`` or ``ray``.
-        slots: how many episodes run at once (known after :meth:`start`).
-        ships_files: True when workers may not share our file system, so they send the files of
-            each episode back instead of writing into the sweep's folder.
-    """
-
-    name = "base"
-
-    def __init__(self) -> None:
-        self.slots = 1
-        self.ships_files = False
-
-    def start(self) -> None:
-        """Acquire workers (processes, or a cluster connection)."""
-
-    def submit(self, fn: EpisodeFn, job: SeedJob) -> Future:
-        """Start ``execute_job(fn, job)`` on a free slot; at most :attr:`slots` jobs are in flight."""
-        raise NotImplementedError
-
-    def kill(self, future: Future) -> None:
-        """Stop the job of ``future`` at once, killing its worker process; its slot becomes free."""
-        raise NotImplementedError
-
-    def close(self) -> None:
-        """Stop every worker this executor started (running jobs are lost)."""
-
-    def describe(self) -> dict:
-        """JSON-ready description for the sweep's records."""
-        return {"name": self.name, "slots": self.slots}
-
-    def __enter__(self) -> SweepExecutor:
-        self.start()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
 
 
 def _init_worker() -> None:
@@ -146,13 +111,6 @@ def _died(future: Future) -> bool:
     # execute_job returns every error of the episode as a value, so an exception here is the
     # death of the worker process.
     return future.cancelled() or future.exception() is not None
-
-
-def default_jobs() -> int:
-    """The number of cores this process may run on."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
 
 
 def make_executor(name: str, jobs: int | None = None, address: str | None = None) -> SweepExecutor:
