@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from legocli.geometry.angles import angle_diff, sinc, wrap_angle
@@ -13,6 +13,8 @@ from legocli.geometry.transforms import (
     invert,
     matrix_to_quat,
     quat_from_yaw,
+    quat_multiply,
+    quat_rotate,
     quat_to_matrix,
     rpy_to_matrix,
     se2,
@@ -80,3 +82,15 @@ def test_quaternion_round_trip(yaw):
     R = quat_to_matrix(q)
     q2 = matrix_to_quat(R)
     assert quat_to_matrix(q2) == pytest.approx(R, abs=1e-12)
+
+
+unit_quats = st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: 0.1 < np.linalg.norm(q))
+
+
+@settings(max_examples=60, deadline=None)
+@given(unit_quats, unit_quats, st.lists(st.floats(-5, 5), min_size=3, max_size=3))
+def test_quaternion_helpers_match_matrices(qa, qb, v):
+    a = np.array(qa) / np.linalg.norm(qa)
+    b = np.array(qb) / np.linalg.norm(qb)
+    assert np.allclose(quat_to_matrix(quat_multiply(a, b)), quat_to_matrix(a) @ quat_to_matrix(b), atol=1e-9)
+    assert np.allclose(quat_rotate(a, v), quat_to_matrix(a) @ np.array(v), atol=1e-9)

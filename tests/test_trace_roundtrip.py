@@ -8,8 +8,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from mcap.reader import make_reader
 from trace_synth import JOINTS, state_at, world_and_map, write_synthetic_trace
 
@@ -19,7 +17,7 @@ from legocli.mission.outputs import WALL_CLOCK_FIELDS as MISSION_WALL_CLOCK_FIEL
 from legocli.trace import messages as msg
 from legocli.trace.reader import read_trace
 from legocli.trace.recorder import WALL_CLOCK_FIELDS, Recorder
-from legocli.trace.state import JointFrame, JointTree, KinematicState, joint_frames, quat_multiply, quat_rotate
+from legocli.trace.state import JointFrame, JointTree, KinematicState, joint_frames
 
 
 @pytest.fixture(scope="module")
@@ -170,18 +168,6 @@ def test_encoders_escape_names_and_refuse_nan():
         enc.encode_many([0], np.full((1, 1, 3), np.nan), np.zeros((1, 1, 4)))
     with pytest.raises(ValueError):
         msg.ns_of(-1.0)
-
-
-unit_quats = st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: 0.1 < np.linalg.norm(q))
-
-
-@settings(max_examples=60, deadline=None)
-@given(unit_quats, unit_quats, st.lists(st.floats(-5, 5), min_size=3, max_size=3))
-def test_quaternion_helpers_match_matrices(qa, qb, v):
-    a = np.array(qa) / np.linalg.norm(qa)
-    b = np.array(qb) / np.linalg.norm(qb)
-    assert np.allclose(quat_to_matrix(quat_multiply(a, b)), quat_to_matrix(a) @ quat_to_matrix(b), atol=1e-9)
-    assert np.allclose(quat_rotate(a, v), quat_to_matrix(a) @ np.array(v), atol=1e-9)
 
 
 def test_state_from_matrices():

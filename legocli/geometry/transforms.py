@@ -2,7 +2,8 @@
 
 Naming: ``T_a_b`` maps coordinates in frame b to frame a, so ``p_a = T_a_b @ p_b`` and
 ``T_a_c = T_a_b @ T_b_c``. Quaternions are ``(x, y, z, w)``. Reference: Siciliano et al.,
-*Robotics: Modelling, Planning and Control*, ch. 2 (the report's ch. 5.1 uses the same transform).
+*Robotics: Modelling, Planning and Control*, ch. 2 (the report's ch. 5.1 uses the same transform);
+the vectorised quaternion product and rotation (Hamilton convention) are §2.6 there.
 """
 
 from __future__ import annotations
@@ -114,3 +115,36 @@ def yaw_of_quat(q_xyzw) -> float:
 def quat_from_yaw(yaw_rad: float) -> tuple[float, float, float, float]:
     """Quaternion (x, y, z, w) of a rotation about z."""
     return (0.0, 0.0, math.sin(yaw_rad / 2), math.cos(yaw_rad / 2))
+
+
+def quat_multiply(a_xyzw: np.ndarray, b_xyzw: np.ndarray) -> np.ndarray:
+    """Hamilton products ``a * b`` of quaternion stacks (..., 4), xyzw (broadcasting)."""
+    a = np.asarray(a_xyzw, dtype=float)
+    b = np.asarray(b_xyzw, dtype=float)
+    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # Written out: numpy.cross spends most of its time on axis bookkeeping for small stacks.
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
+
+
+def quat_rotate(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors (..., 3) rotated by unit quaternions (..., 4), xyzw (broadcasting): v + w t + u x t, t = 2 u x v."""
+    q = np.asarray(q_xyzw, dtype=float)
+    v = np.asarray(v, dtype=float)
+    u, w = q[..., :3], q[..., 3:4]
+    t = 2.0 * _cross(u, v)
+    return v + w * t + _cross(u, t)

@@ -12,10 +12,10 @@ import numpy as np
 import pybullet as pb
 
 from legocli.config import Config
-from legocli.geometry.transforms import matrix_to_quat
+from legocli.geometry.transforms import matrix_to_quat, quat_multiply, quat_rotate
 from legocli.sim.bodies import com_to_link
 from legocli.sim.scene import Scene
-from legocli.trace.state import KinematicState, quat_multiply, quat_rotate
+from legocli.trace.state import KinematicState
 
 _AREA_RGBA = (0.15, 0.3, 0.8, 1.0)
 SCAN_EVERY = 6

@@ -26,9 +26,9 @@ from legocli.config import ROBOT_URDF, Config
 from legocli.errors import ConfigError
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec, world_to_json
-from legocli.geometry.transforms import quat_from_yaw
+from legocli.geometry.transforms import quat_from_yaw, quat_multiply, quat_rotate
 from legocli.trace import messages as msg
-from legocli.trace.state import JointTree, KinematicState, joint_frames, quat_multiply, quat_rotate
+from legocli.trace.state import JointTree, KinematicState, joint_frames
 from legocli.trace.writer import IMAGE_FORMATS, TraceWriter
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")

@@ -5,8 +5,8 @@ positions and the bricks' poses. The links' poses are not sampled: like ROS's ro
 the recorder derives each URDF joint's parent -> child transform from its origin and position
 (:class:`JointTree`), vectorised over a batch of samples. Reading link poses from PyBullet would
 need its forward-kinematics pass, which changes the simulation's later steps; joint positions do not.
-The quaternion helpers work on whole stacks (Hamilton product and rotation, e.g. Siciliano et al.,
-*Robotics*, §2.6).
+The quaternion products and rotations work on whole stacks
+(:func:`legocli.geometry.transforms.quat_multiply`, :func:`~legocli.geometry.transforms.quat_rotate`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from legocli.formats.urdf_frames import joint_transform
-from legocli.geometry.transforms import matrix_to_quat
+from legocli.geometry.transforms import matrix_to_quat, quat_multiply, quat_rotate
 
 
 @dataclass(frozen=True)
@@ -168,36 +168,3 @@ class JointTree:
             k, j = (list(v) for v in zip(*self._prismatic, strict=True))
             t[:, k] += quat_rotate(self._origin_q[k], self._axis[k] * q[:, j, None])
         return t, r
-
-
-def quat_multiply(a_xyzw: np.ndarray, b_xyzw: np.ndarray) -> np.ndarray:
-    """Hamilton products ``a * b`` of quaternion stacks (..., 4), xyzw (broadcasting)."""
-    a = np.asarray(a_xyzw, dtype=float)
-    b = np.asarray(b_xyzw, dtype=float)
-    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
-    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    # Written out: numpy.cross spends most of its time on axis bookkeeping for small stacks.
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
-
-
-def quat_rotate(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Vectors (..., 3) rotated by unit quaternions (..., 4), xyzw (broadcasting): v + w t + u x t, t = 2 u x v."""
-    q = np.asarray(q_xyzw, dtype=float)
-    v = np.asarray(v, dtype=float)
-    u, w = q[..., :3], q[..., 3:4]
-    t = 2.0 * _cross(u, v)
-    return v + w * t + _cross(u, t)
