@@ -1,11 +1,11 @@
-"""Image degradations of fault injection (perception/noise.py): known answers and determinism."""
+"""Image degradations of fault injection (sim/camera_noise.py): known answers and determinism."""
 
 import math
 
 import numpy as np
 import pytest
 
-from legocli.perception.noise import (
+from legocli.sim.camera_noise import (
     Lighting,
     add_depth_noise,
     add_intensity_noise,

@@ -27,7 +27,7 @@ import pybullet as pb
 
 from legocli.config import FaultConfig
 from legocli.geometry.transforms import quat_from_yaw
-from legocli.perception import noise
+from legocli.sim import camera_noise as noise
 from legocli.sim.grasp import Grasp
 from legocli.sim.robot import SimRobot
 from legocli.sim.scene import Scene

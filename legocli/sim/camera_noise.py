@@ -1,8 +1,10 @@
 """Image degradations for fault injection: sensor noise, blur, a change of lighting.
 
-Pure array functions (numpy, OpenCV); the random draws come from a ``numpy.random.Generator``
-the caller passes in. RGB images are uint8 arrays (H, W, 3); depth images are float32 (H, W) in
-metres along the optical axis.
+What a faulty camera does to the images the simulator renders (its one user is
+:meth:`legocli.sim.faults.FaultInjector.perturb_image`), so it lives with the simulator, not with the
+perception that has to cope with it. Pure array functions (numpy, OpenCV); the random draws come
+from a ``numpy.random.Generator`` the caller passes in. RGB images are uint8 arrays (H, W, 3);
+depth images are float32 (H, W) in metres along the optical axis.
 
 Lighting is changed in image space, as a first-order model of what a different light does to a
 matte scene: a coloured light scales each channel (a per-channel gain), and a light from another
