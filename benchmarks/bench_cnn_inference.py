@@ -21,10 +21,10 @@ import numpy as np
 import torch
 
 from legocli.config import CamerasConfig
-from legocli.learning.crop import CameraView
-from legocli.learning.infer import CnnClassifier
 from legocli.learning.scenes import T_base_camera, camera_pose
 from legocli.perception.camera import CameraModel
+from legocli.perception.classification.cnn import CnnClassifier
+from legocli.perception.classification.crops import CameraView
 
 CROPS = Path(__file__).resolve().parent.parent / "tests" / "data" / "crops" / "crops.npz"
 TARGET_MS = 5.0

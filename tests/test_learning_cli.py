@@ -5,7 +5,7 @@ import json
 from click.testing import CliRunner
 
 from legocli.cli import cli
-from legocli.learning.infer import CnnClassifier
+from legocli.perception.classification.cnn import CnnClassifier
 
 
 def _run(*args):

@@ -9,7 +9,6 @@ import pytest
 from legocli.config import Config
 from legocli.errors import LegoError
 from legocli.formats.world import POSES, BrickPlacement
-from legocli.learning.crop import CROP_SHAPE, SIDE_CROP_SHAPE
 from legocli.learning.dataset import (
     DatasetParams,
     Split,
@@ -20,6 +19,7 @@ from legocli.learning.dataset import (
     save_dataset,
 )
 from legocli.learning.scenes import T_base_camera, camera_pose
+from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE
 from legocli.sim.camera import render
 from legocli.sim.crops import render_lit, sample_lighting
 from legocli.sim.scene import Scene

@@ -10,8 +10,8 @@ from perception_synth import PlacedBrick, render, upper_camera_pose
 from legocli.catalog import BRICKS, NUM_CLASSES, brick
 from legocli.config import CamerasConfig, VisionConfig
 from legocli.perception import CameraModel, Classification, classify_geometry, detect_bricks
-from legocli.perception.classify import expected_body_top_m
-from legocli.perception.match import HEIGHT_SIGMA_M
+from legocli.perception.classification.geometric import expected_body_top_m
+from legocli.perception.fitting.match import HEIGHT_SIGMA_M
 
 MODEL = CameraModel.from_config(CamerasConfig().upper)
 

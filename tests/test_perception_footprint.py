@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from legocli.perception.footprint import Footprint, fit_footprint, refine_with_misses, wrap_half_turn
+from legocli.perception.fitting.footprint import Footprint, fit_footprint, refine_with_misses, wrap_half_turn
 
 SPACING_M = 0.002
 

@@ -21,7 +21,7 @@ from legocli.catalog import BRICKS
 from legocli.config import BRICK_URDF_DIR, CamerasConfig, VisionConfig
 from legocli.geometry.transforms import invert, matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z, se3
 from legocli.perception import CameraModel, classify_geometry, detect_bricks
-from legocli.perception.templates import template
+from legocli.perception.fitting.templates import template
 from legocli.sim.bodies import com_to_link
 from legocli.sim.camera import render
 

@@ -8,11 +8,11 @@ import pytest
 
 from legocli.catalog import BRICKS, brick
 from legocli.geometry.transforms import rot_x, rot_y, rot_z
-from legocli.perception.footprint import candidate_boxes
-from legocli.perception.match import BrickSamples, Placement, surface_chi2
-from legocli.perception.posefit import fit_placement
-from legocli.perception.templates import CELL_M, all_templates, pose_of_rotation, rest_rotation, template
-from legocli.perception.verify import cast_heights
+from legocli.perception.fitting.footprint import candidate_boxes
+from legocli.perception.fitting.match import BrickSamples, Placement, surface_chi2
+from legocli.perception.fitting.posefit import fit_placement
+from legocli.perception.fitting.templates import CELL_M, all_templates, pose_of_rotation, rest_rotation, template
+from legocli.perception.fitting.verify import cast_heights
 
 SPACING_M = 0.002
 

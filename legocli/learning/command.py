@@ -128,10 +128,10 @@ def _train(
 
     from rich.console import Console
 
-    from legocli.learning.infer import DEFAULT_WEIGHTS
     from legocli.learning.metrics import per_class_accuracy
     from legocli.learning.train import TrainSettings, train
     from legocli.learning.workflow import DataPlan, prepare_dataset, write_training_outputs
+    from legocli.perception.classification.cnn import DEFAULT_WEIGHTS
 
     out_dir = out_dir or _default_out("classifier")
     err, out = Console(stderr=True), Console()
@@ -219,8 +219,8 @@ def _evaluate(
     from rich.console import Console
 
     from legocli.learning.evaluate import METHODS, evaluate
-    from legocli.learning.infer import CnnClassifier
     from legocli.learning.metrics import per_class_accuracy, write_confusion_png
+    from legocli.perception.classification.cnn import CnnClassifier
 
     out_dir = out_dir or _default_out("classifier-eval")
     CnnClassifier.load(weights)  # a missing or damaged file is reported before any work

@@ -7,7 +7,7 @@ data): an assignment 3 world of four areas is sampled (:func:`legocli.mission.sa
 random colours, dropped and settled by the physics; each area with bricks is photographed by the
 two cameras from :attr:`DatasetParams.views_per_area` stop poses (random approach heading, stop
 error, random or default lighting); camera noise is added to the colour and the depth; every brick
-of the area gives one top crop and one side crop (:mod:`legocli.learning.crop`) around its true
+of the area gives one top crop and one side crop (:mod:`legocli.perception.classification.crops`) around its true
 box, with a small error of centre and yaw (a detection's), the top crop turned by a random half
 turn (a quarter turn for near-square boxes, whose long side a detection may take either way).
 
@@ -45,9 +45,9 @@ from legocli.config import Config
 from legocli.errors import LegoError
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import POSES
-from legocli.learning.crop import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout
 from legocli.learning.scenes import T_base_camera, brick_box, camera_pose, random_colour, stop_pose
 from legocli.perception.camera import CameraModel
+from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout
 
 FORMAT = "legocli-brick-crops"
 VERSION = 1

@@ -4,12 +4,12 @@ For each seed the mission's own world is generated (:func:`legocli.mission.world
 assignment 3: 0-3 bricks per area in every pose) and settled. Each area with bricks is looked at
 as the mission does: the base at its stop pose (random approach heading, stop error), both cameras
 rendered from the TRUE pose with the renderer's default light, the pixels interpreted with the
-ESTIMATED pose (the true one plus the pose sensor's noise), bricks found in the upper image by
-:func:`legocli.perception.localize.detect_bricks`. Each detection is matched to the nearest true
-brick (within :data:`MATCH_RADIUS_M`, one to one) and classified three ways: geometry
-(:func:`legocli.perception.classify.classify_geometry`), the CNN on the detection's top crop and
-side crop (lower camera), and their fusion (:func:`legocli.learning.infer.fuse`). A true brick
-without a detection counts as missed, for all three alike.
+ESTIMATED pose (the true one plus the pose sensor's noise), and the images go through the
+mission's own pipeline, :func:`legocli.perception.pipeline.perceive`, with the ``fused``
+classifier, which also yields the geometric scores and the CNN's probabilities. Each detection is
+matched to the nearest true brick (within :data:`MATCH_RADIUS_M`, one to one) and scored three
+ways: geometry, the CNN (top and side crops) and their fusion. A true brick without a detection
+counts as missed, for all three alike.
 
 The stop and the estimate draw from ``child_rng(seed, EVAL_STREAM)``, a stream no mission uses.
 """
@@ -77,9 +77,18 @@ def _one_thread() -> None:
     torch.set_num_threads(1)
 
 
+def _config(weights: str | None) -> Config:
+    """The configuration of the evaluated looks: assignment 3, classifier ``fused``, these weights."""
+    cfg = Config()
+    return cfg.replace(
+        mission=dataclasses.replace(cfg.mission, assignment=3),
+        vision=dataclasses.replace(cfg.vision, classifier="fused", cnn_weights=weights),
+    )
+
+
 @cache
 def _classifier(weights: str | None):
-    from legocli.learning.infer import CnnClassifier
+    from legocli.perception.classification.cnn import CnnClassifier
 
     return CnnClassifier.load(weights)
 
@@ -105,16 +114,12 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
         map_path: map file (None: ``maps/assignment3.txt``).
     """
     from legocli.formats.mapfile import parse_map
-    from legocli.learning.crop import CameraView
-    from legocli.learning.infer import fuse
     from legocli.mission.seeds import child_rng
     from legocli.mission.worldgen import generate_world
-    from legocli.perception.camera import CameraModel
-    from legocli.perception.classify import classify_geometry
-    from legocli.perception.localize import detect_bricks
+    from legocli.perception.pipeline import CameraImages, CameraPoses, perceive
     from legocli.sim.crops import settle_and_photograph
 
-    cfg = Config().replace(mission=dataclasses.replace(Config().mission, assignment=3))
+    cfg = _config(weights)
     path = Path(map_path) if map_path else DEFAULT_MAP
     text = path.read_text()
     map_spec = parse_map(text, path)
@@ -134,20 +139,15 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
     if not views:
         return []
     poses, photos = settle_and_photograph(world.bricks, views, cfg)
-    upper_model = CameraModel.from_config(cfg.cameras.upper)
-    lower_model = CameraModel.from_config(cfg.cameras.lower)
     classifier = _classifier(weights)
     out = []
     for k, (area, (T_world_upper, T_world_lower)) in enumerate(zip(areas, estimates, strict=True)):
         upper, lower = photos[2 * k], photos[2 * k + 1]
-        dets = detect_bricks(upper.rgb, upper.depth_m, upper_model, T_world_upper, cfg.vision)
-        threshold = cfg.vision.gray_threshold
-        top_view = CameraView.from_images(upper.rgb, upper.depth_m, upper_model, T_world_upper, threshold)
-        side_view = CameraView.from_images(lower.rgb, lower.depth_m, lower_model, T_world_lower, threshold)
-        cnn = classifier.predict_detections(top_view, dets, side_view)
+        images = CameraImages(upper.rgb, upper.depth_m, lower.rgb, lower.depth_m)
+        bricks = perceive(images, CameraPoses(T_world_upper, T_world_lower), cfg, classifier)
         # Detections are in the estimated frame; compare them with the truth in the true frame.
         T_true_est = upper.T_world_camera @ invert(T_world_upper)
-        centres = [tuple((T_true_est @ [*d.xy_world_m, 0.0, 1.0])[:2]) for d in dets]
+        centres = [tuple((T_true_est @ [*b.detection.xy_world_m, 0.0, 1.0])[:2]) for b in bricks]
         members = [i for i, b in enumerate(world.bricks) if b.area == area]
         truth = [brick_box(world.bricks[i].brick_class, poses[i])[0] for i in members]
         matched = _match(centres, truth)
@@ -156,9 +156,7 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
             if k not in matched:
                 out.append(BrickOutcome(seed, area, b.brick_class, b.pose, False))
                 continue
-            j = matched[k]
-            geometry = np.asarray(classify_geometry(dets[j]).scores, dtype=np.float64)
-            fused = fuse(geometry, cnn[j])
+            seen = bricks[matched[k]]
             out.append(
                 BrickOutcome(
                     seed,
@@ -166,9 +164,9 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
                     b.brick_class,
                     b.pose,
                     True,
-                    tuple(float(v) for v in geometry),
-                    tuple(float(v) for v in cnn[j]),
-                    tuple(float(v) for v in fused),
+                    tuple(float(v) for v in seen.geometry.scores),
+                    tuple(float(v) for v in seen.cnn_probabilities),
+                    tuple(float(v) for v in seen.probabilities),
                 )
             )
     return out

@@ -27,7 +27,7 @@ from torch import nn
 from legocli.catalog import NUM_CLASSES
 from legocli.learning.dataset import Split
 from legocli.learning.metrics import confusion_matrix
-from legocli.learning.model import BrickCnn
+from legocli.perception.classification.network import BrickCnn
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ Output folder::
 
     dataset/            the crops (see :mod:`legocli.learning.dataset`), reused by a later run
                         with the same seed, scene counts and randomisation
-    brick_cnn.pt        the weights (see :mod:`legocli.learning.infer`)
+    brick_cnn.pt        the weights (see :mod:`legocli.perception.classification.cnn`)
     training.json       settings, dataset, per-epoch history, timings, validation confusion
     confusion.png       the validation confusion matrix
 
@@ -109,8 +109,8 @@ def write_training_outputs(out_dir: Path, result, settings, plan: DataPlan, timi
         timings: named durations, seconds.
         splits: the dataset's splits by name.
     """
-    from legocli.learning.infer import save_weights
-    from legocli.learning.model import parameter_count
+    from legocli.perception.classification.cnn import save_weights
+    from legocli.perception.classification.network import parameter_count
 
     record = {
         "settings": dataclasses.asdict(settings),

@@ -1,9 +1,11 @@
-"""Looking at an area: render both cameras, detect, localize and classify the bricks.
+"""Looking at an area: render both cameras, then hand the images to the perception pipeline.
 
 The camera pose used for rendering is the true one (that is what the simulated camera sees); the
 pose used to turn pixels into world coordinates is the robot's ESTIMATE composed with the camera's
 mount from the robot URDF (report ch. 5.1, homogeneous transforms), so estimation error shows up
-in localization error as it would on a real robot.
+in localization error as it would on a real robot. Detection, classification and fusion are
+:func:`legocli.perception.pipeline.perceive`'s; this module turns its bricks into what the mission
+uses (:class:`Seen`).
 """
 
 from __future__ import annotations
@@ -16,11 +18,8 @@ import numpy as np
 from legocli.config import ROBOT_URDF, Config
 from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
-from legocli.mission.classifier import BrickClassifier
 from legocli.perception.camera import CameraModel
-from legocli.perception.classify import classify_geometry
-from legocli.perception.localize import detect_bricks
-from legocli.perception.templates import all_templates
+from legocli.perception.pipeline import CameraImages, CameraPoses, PerceivedBrick, load_models, perceive
 from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 
@@ -62,10 +61,9 @@ class Eyes:
         self.T_base_upper = fixed_transform(ROBOT_URDF, "base_link", "upper_camera_link")
         self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
         self.upper_model = CameraModel.from_config(cfg.cameras.upper)
-        self.classifier = BrickClassifier(cfg)
-        # The per-pose templates are built once per process (~0.4 s); do it while setting up, not
-        # at the first look in the middle of the mission clock.
-        all_templates()
+        # Templates and CNN weights are built once, while setting up, not at the first look in
+        # the middle of the mission clock.
+        self.cnn = load_models(cfg)
 
     def upper_depth(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None):
         """The upper camera's depth image (metres) and its estimated pose (4x4), without detection.
@@ -101,18 +99,9 @@ class Eyes:
                 lower_rgb, lower_depth = perturb(lower_rgb, lower_depth)
         T_world_base_est = se3_from_se2(*est_pose)
         T_world_upper_est = T_world_base_est @ self.T_base_upper
-        dets = detect_bricks(upper_rgb, upper_depth, self.upper_model, T_world_upper_est, self.cfg.vision)
-        geometry = [classify_geometry(det) for det in dets]
-        images = (
-            upper_rgb,
-            upper_depth,
-            T_world_upper_est,
-            lower_rgb,
-            lower_depth,
-            T_world_base_est @ self.T_base_lower,
-        )
-        probs = self.classifier.probabilities(dets, np.array([g.scores for g in geometry]).reshape(-1, 11), images)
-        seen = [_seen(det, cls, p) for det, cls, p in zip(dets, geometry, probs, strict=True)]
+        images = CameraImages(upper_rgb, upper_depth, lower_rgb, lower_depth)
+        poses = CameraPoses(T_world_upper_est, T_world_base_est @ self.T_base_lower)
+        seen = [_seen(brick) for brick in perceive(images, poses, self.cfg, self.cnn)]
         return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)
 
 
@@ -120,8 +109,9 @@ def _finite(value: float, fallback: float) -> float:
     return value if math.isfinite(value) else fallback
 
 
-def _seen(det, cls, probabilities) -> Seen:
-    """A detection and its classification as the mission uses them (centre, long axis, grasp)."""
+def _seen(brick: PerceivedBrick) -> Seen:
+    """A perceived brick as the mission uses it (centre, long axis, grasp)."""
+    det, cls, probabilities = brick.detection, brick.geometry, brick.probabilities
     centre = cls.centre_xy_world_m if all(math.isfinite(v) for v in cls.centre_xy_world_m) else det.xy_world_m
     seen = Seen(
         (float(centre[0]), float(centre[1])),

@@ -1,6 +1,6 @@
 """The brick CNN: two small convolutional branches, a top crop and a side crop, one head.
 
-Input: stored crops (:mod:`legocli.learning.crop`) as float, uint8 values: the top crop
+Input: stored crops (:mod:`legocli.perception.classification.crops`) as float, uint8 values: the top crop
 (N, 4, 40, 64) and the side crop (N, 4, 32, 32; all zeros when there is none). The network turns
 each into two channels itself, so training and inference cannot disagree on it:
 
@@ -21,7 +21,7 @@ import torch
 from torch import nn
 
 from legocli.catalog import NUM_CLASSES
-from legocli.learning.crop import CROP_HEIGHT_PX, CROP_WIDTH_PX, HEIGHT_UNIT_M, SIDE_CROP_PX
+from legocli.perception.classification.crops import CROP_HEIGHT_PX, CROP_WIDTH_PX, HEIGHT_UNIT_M, SIDE_CROP_PX
 
 HEIGHT_SCALE_M = 0.06
 """Height giving 1.0 in the height channel, metres."""

@@ -1,11 +1,11 @@
 """How well a template, placed in the world, explains the samples of one detection.
 
-A placement puts a :class:`~legocli.perception.templates.Template` on the floor at a world
+A placement puts a :class:`~legocli.perception.fitting.templates.Template` on the floor at a world
 position and yaw. Its misfit is a chi-square of
 
 * the silhouette box (long and short side) and the top height against the measured ones, and
 * the surface: every measured point's height against the template's height bounds at its xy
-  (:class:`~legocli.perception.templates.HeightMap`: the lowest and highest top within 1.5 mm, so a
+  (:class:`~legocli.perception.fitting.templates.HeightMap`: the lowest and highest top within 1.5 mm, so a
   point on a wall or a millimetre off fits), and every floor ray that just missed the brick
   against the template's lowest height there (it must be floor).
 
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legocli.perception.templates import CELL_M, Template
+from legocli.perception.fitting.templates import CELL_M, Template
 
 SIZE_SIGMA_M = 0.005
 """Tolerance of a measured silhouette side, metres."""

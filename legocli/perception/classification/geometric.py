@@ -4,18 +4,18 @@ The 11 classes differ in quantised dimensions (footprint sides of 1-4 studs, hei
 the top's profile along the long axis: flat with studs, a planar chamfer or a concave fillet on one
 end, or fillets at both ends. A brick may stand, lie on a long side face or lie upside down
 (assignment 3), so every class enters in each of its resting orientations as a top-view template
-(:mod:`legocli.perception.templates`). A detection is scored against each template laid on its
-measured box in every orientation the box allows (:mod:`legocli.perception.match`): a chi-square of
+(:mod:`legocli.perception.fitting.templates`). A detection is scored against each template laid on its
+measured box in every orientation the box allows (:mod:`legocli.perception.fitting.match`): a chi-square of
 the box, the top height and the surface. Rectangular templates (standing, flat upside down) are laid
 on the footprint fit of the detection, the others on bounding boxes of everything seen
-(:mod:`legocli.perception.hypotheses`); all but standing placements are then sharpened with the
-rays that hit and missed the brick (:mod:`legocli.perception.posefit`). The best
+(:mod:`legocli.perception.fitting.hypotheses`); all but standing placements are then sharpened with the
+rays that hit and missed the brick (:mod:`legocli.perception.fitting.posefit`). The best
 placement of the winning class gives the pose, the brick's full orientation (which end of a sloped
 brick is high) and what a grasp needs: the centre of the brick's bounding box, the width across
 which to close and the height of the top.
 
 Two templates can explain the samples equally well; then the exact views of both are ray-cast
-(:mod:`legocli.perception.verify`) and compared with the measured depth pixel by pixel. This
+(:mod:`legocli.perception.fitting.verify`) and compared with the measured depth pixel by pixel. This
 separates an upside-down X1_Y2_Z2 from an upside-down X1_Y2_Z2_TWINFILLET, whose flat bottoms are
 the same and which differ only in the side walls seen off the optical axis.
 
@@ -35,11 +35,11 @@ import numpy as np
 from legocli.assets.brick_mesh import top_profile_m
 from legocli.catalog import BRICKS, NUM_CLASSES, BrickClass
 from legocli.geometry.transforms import matrix_to_quat, quat_to_matrix
-from legocli.perception.footprint import Footprint, wrap_half_turn
-from legocli.perception.hypotheses import best_per_class
-from legocli.perception.localize import PROFILE_BIN_M, Detection, HeightProfile
-from legocli.perception.match import Placement
-from legocli.perception.verify import TIE_CHI2, refine_view, view_misfit
+from legocli.perception.detection.localize import PROFILE_BIN_M, Detection, HeightProfile
+from legocli.perception.fitting.footprint import Footprint, wrap_half_turn
+from legocli.perception.fitting.hypotheses import best_per_class
+from legocli.perception.fitting.match import Placement
+from legocli.perception.fitting.verify import TIE_CHI2, refine_view, view_misfit
 
 SIZE_SIGMA_M = 0.005
 """Tolerance of a measured footprint side, metres (sides are 32 mm apart)."""
@@ -77,8 +77,8 @@ class Classification:
         chi2: misfit of the best class (box, height and surface), dimensionless; small (< ~10)
             for a brick seen whole.
         pose: ``"standing"``, ``"lying"`` or ``"upside_down"`` (see
-            :func:`legocli.perception.templates.pose_of_rotation`).
-        rest: the resting orientation, one of :data:`legocli.perception.templates.RESTS`
+            :func:`legocli.perception.fitting.templates.pose_of_rotation`).
+        rest: the resting orientation, one of :data:`legocli.perception.fitting.templates.RESTS`
             (``lying_px``: lying on the brick's +x face, ``lying_mx`` on its -x face).
         centre_xy_world_m: centre of the brick's catalogue bounding box, projected on the floor,
             world metres.
@@ -272,7 +272,7 @@ def classify_geometry(detection: Detection) -> Classification:
     """Class and pose of a brick from its measured box, height and surface.
 
     Args:
-        detection: a brick measured by :func:`legocli.perception.localize.detect_bricks`.
+        detection: a brick measured by :func:`legocli.perception.detection.localize.detect_bricks`.
 
     Returns:
         The classification; ``scores`` is a softmax of ``-chi2 / 2`` over the classes, each class

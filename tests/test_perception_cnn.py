@@ -1,6 +1,5 @@
-"""The shipped CNN weights: they load, classify stored crops right, and bad files are clear errors."""
+"""The shipped CNN weights (classification/cnn.py): they load, classify stored crops right, bad files fail clearly."""
 
-import ast
 from pathlib import Path
 
 import numpy as np
@@ -9,11 +8,10 @@ import torch
 
 from legocli.catalog import NUM_CLASSES
 from legocli.errors import LegoError, WeightsError
-from legocli.learning.infer import DEFAULT_WEIGHTS, CnnClassifier, fuse, save_weights
-from legocli.learning.model import BrickCnn, parameter_count
+from legocli.perception.classification.cnn import DEFAULT_WEIGHTS, CnnClassifier, save_weights
+from legocli.perception.classification.network import BrickCnn, parameter_count
 
 CROPS = Path(__file__).resolve().parent / "data" / "crops" / "crops.npz"
-PACKAGE = Path(__file__).resolve().parent.parent / "legocli"
 
 
 @pytest.fixture(scope="module")
@@ -82,25 +80,3 @@ def test_weights_of_another_network_are_refused(tmp_path):
     torch.save(payload, path)
     with pytest.raises(WeightsError, match="do not fit"):
         CnnClassifier.load(path)
-
-
-def test_fusion_is_a_floored_normalised_product():
-    geometry = np.eye(NUM_CLASSES)[3]
-    cnn = np.full(NUM_CLASSES, 0.01)
-    cnn[5] = 0.9
-    fused = fuse(geometry, cnn)
-    assert fused.sum() == pytest.approx(1.0)
-    assert fused.argmax() == 3  # geometry sure, the CNN not so sure of another class
-    both = fuse(geometry, np.eye(NUM_CLASSES)[3] * 0.99 + 0.001)
-    assert both[3] > 0.99
-    split = fuse(np.full(NUM_CLASSES, 1 / NUM_CLASSES), cnn)
-    assert split.argmax() == 5  # geometry undecided: the CNN decides
-    assert fuse(np.stack([geometry, geometry]), np.stack([cnn, cnn])).shape == (2, NUM_CLASSES)
-
-
-@pytest.mark.parametrize("module", ["crop", "model", "infer"])
-def test_run_time_modules_import_neither_the_simulator_nor_the_mission(module):
-    tree = ast.parse((PACKAGE / "learning" / f"{module}.py").read_text())
-    names = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-    names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    assert not any(n.startswith(("legocli.sim", "legocli.mission", "pybullet")) for n in names)

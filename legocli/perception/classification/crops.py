@@ -17,11 +17,11 @@ same flat bottom seen from above; their sides, studs against fillets, differ).
 
 Both are stored as uint8 ``(4, rows, columns)``: channels :data:`CHANNELS` = red, green, blue, and
 the height above the floor in units of :data:`HEIGHT_UNIT_M` (0.5 mm, saturating at 127.5 mm).
-The floor height is the median of the dark pixels, as in :mod:`legocli.perception.localize`. A
+The floor height is the median of the dark pixels, as in :mod:`legocli.perception.detection.localize`. A
 missing side crop is all zeros (nothing seen).
 
-This module is part of the classifier's run-time side (with :mod:`~legocli.learning.model` and
-:mod:`~legocli.learning.infer`): it imports numpy, OpenCV and the perception layer only.
+This module is part of the classifier's run-time side (with :mod:`~legocli.perception.classification.network` and
+:mod:`~legocli.perception.classification.cnn`): it imports numpy, OpenCV and the perception layer only.
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ import cv2
 import numpy as np
 
 from legocli.perception.camera import CameraModel
-from legocli.perception.localize import estimate_floor_z
-from legocli.perception.segment import threshold
+from legocli.perception.detection.localize import estimate_floor_z
+from legocli.perception.detection.segment import threshold
 
 CROP_WIDTH_PX = 64
 """Top crop width (along the brick's long axis), pixels."""

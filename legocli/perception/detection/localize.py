@@ -2,10 +2,10 @@
 
 Pipeline: gray image, threshold (united with the pixels the depth puts above the floor, so a face
 too dark for the threshold still belongs to its brick), outer contours
-(:mod:`legocli.perception.segment`); then, unlike the report's pixel centroid with hand-tuned scale
+(:mod:`legocli.perception.detection.segment`); then, unlike the report's pixel centroid with hand-tuned scale
 factors, every blob is measured in 3-D: its pixels are back-projected with their depth, points on
 the floor are dropped, and the footprint rectangle is fitted to the world xy of the rest
-(:mod:`legocli.perception.footprint`), then sharpened with the floor rays that just missed the
+(:mod:`legocli.perception.fitting.footprint`), then sharpened with the floor rays that just missed the
 brick. A brick off the optical axis shows one side face; its points lie on the footprint's side, so
 the centre is not biased. Heights are measured above the floor, whose height is estimated from the
 dark pixels (median), so the floor need not be exactly at z = 0.
@@ -14,11 +14,11 @@ The profiles along the long and short axes of the footprint (low and high percen
 in short bins, from interior points only) describe a standing brick's top: the body (low
 percentile: between studs, on slopes) and the studs (high percentile). For bricks in any pose the
 detection also carries its samples (the points, the floor rays around the blob, the rays near its
-outline) for the template fits of :mod:`legocli.perception.classify`.
+outline) for the template fits of :mod:`legocli.perception.classification.geometric`.
 
 A brick lying on its side is not a rectangle from above; before a non-rectangular blob is split as
 several touching bricks, it is checked against the lying and tipped templates, and kept whole if
-one of them explains it (:func:`legocli.perception.hypotheses.fits_a_free_form_template`).
+one of them explains it (:func:`legocli.perception.fitting.hypotheses.fits_a_free_form_template`).
 """
 
 from __future__ import annotations
@@ -30,10 +30,10 @@ import numpy as np
 
 from legocli.config import VisionConfig
 from legocli.perception.camera import CameraModel
-from legocli.perception.footprint import Footprint, bounding_box, fit_footprint, refine_with_misses
-from legocli.perception.hypotheses import fits_a_free_form_template
-from legocli.perception.match import BrickSamples
-from legocli.perception.segment import Blob, find_blobs, threshold
+from legocli.perception.detection.segment import Blob, find_blobs, threshold
+from legocli.perception.fitting.footprint import Footprint, bounding_box, fit_footprint, refine_with_misses
+from legocli.perception.fitting.hypotheses import fits_a_free_form_template
+from legocli.perception.fitting.match import BrickSamples
 
 PROFILE_BIN_M = 0.004
 """Width of one profile bin along an axis, metres (two pixels at 3 m)."""
@@ -100,7 +100,7 @@ class Detection:
             studs and slopes included; for a standing one, about the footprint), or None for a
             detection made by hand.
         samples: the brick's points and the floor rays around it, for template fits in
-            :mod:`legocli.perception.classify`; None for a detection made by hand.
+            :mod:`legocli.perception.classification.geometric`; None for a detection made by hand.
     """
 
     xy_world_m: tuple[float, float]

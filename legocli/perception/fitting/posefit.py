@@ -1,6 +1,6 @@
 """Sharpening a template's placement with the rays that hit and missed the brick.
 
-The idea of :func:`legocli.perception.footprint.refine_with_misses`, for a box of known size whose
+The idea of :func:`legocli.perception.fitting.footprint.refine_with_misses`, for a box of known size whose
 sides the silhouette touches only in places: a lying brick's stud side is touched only by the
 studs, a sloped brick's lip end by a few millimetres of lip. Along each side, within the stretches
 where the template's silhouette reaches it (:attr:`Template.spans_m`, shortened by two pixels at a
@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from legocli.perception.match import BrickSamples, Placement
+from legocli.perception.fitting.match import BrickSamples, Placement
 
 SEARCH_RAD = math.radians(6.0)
 """Half-width of the rotation search: the minimum-area box of a lying brick is within ~4 deg."""

@@ -6,7 +6,7 @@ flat upside down) are laid on the detection's footprint fit, which is sharp for 
 The others are laid on bounding boxes of the samples, along the minimum-area rectangle and along
 every long edge of their convex hull (the minimum-area rectangle of a lying brick can be several
 degrees off). Every placement that is not standing is then sharpened with
-:func:`legocli.perception.posefit.fit_placement` (an upside-down brick's overhang spoils the
+:func:`legocli.perception.fitting.posefit.fit_placement` (an upside-down brick's overhang spoils the
 footprint fit by up to ~0.7 mm and ~3 deg), and a free-form silhouette's sides are measured again
 along the sharpened axes.
 """
@@ -18,10 +18,10 @@ import math
 import numpy as np
 
 from legocli.catalog import NUM_CLASSES
-from legocli.perception.footprint import Footprint, candidate_boxes
-from legocli.perception.match import BrickSamples, Placement, placement_chi2, shape_chi2, surface_chi2
-from legocli.perception.posefit import fit_placement
-from legocli.perception.templates import Template, all_templates
+from legocli.perception.fitting.footprint import Footprint, candidate_boxes
+from legocli.perception.fitting.match import BrickSamples, Placement, placement_chi2, shape_chi2, surface_chi2
+from legocli.perception.fitting.posefit import fit_placement
+from legocli.perception.fitting.templates import Template, all_templates
 
 ONE_BRICK_CHI2 = 20.0
 """Misfit up to which a blob is taken for one brick of a template (as ``Classification.plausible``)."""
@@ -65,13 +65,13 @@ def scored_placements(
     compared point by point, except the best of them when no placement is closer (their misfit is
     then a bad one anyway, and only its order matters). A standing template's placement on the
     footprint is final; otherwise the :data:`REFINED` best placements are sharpened with
-    :func:`legocli.perception.posefit.fit_placement` (and kept unsharpened too, should the
+    :func:`legocli.perception.fitting.posefit.fit_placement` (and kept unsharpened too, should the
     sharpening make them worse).
 
     Args:
         template: the class and resting orientation.
         boxes: the footprint fit for a rectangular template; for the others, the samples' boxes
-            from :func:`legocli.perception.footprint.candidate_boxes`.
+            from :func:`legocli.perception.fitting.footprint.candidate_boxes`.
         height_m: measured top height above the floor, metres.
         samples: the detection's points and floor rays.
     """
@@ -104,7 +104,7 @@ def best_per_class(footprint: Footprint, height_m: float, samples: BrickSamples)
 
     Args:
         footprint: the detection's rectangle fit (for rectangular templates; the others are laid
-            on :func:`legocli.perception.footprint.candidate_boxes` of the samples).
+            on :func:`legocli.perception.fitting.footprint.candidate_boxes` of the samples).
         height_m: measured top height above the floor, metres.
         samples: the detection's points and floor rays.
 

@@ -1,10 +1,10 @@
-"""Running the brick CNN: loading weights, class probabilities of crops, fusion with geometry.
+"""Running the brick CNN: loading and saving weights, class probabilities of crops and detections.
 
 Weights file (``torch.save`` of a plain dict, read back with ``torch.load(..., weights_only=True)``,
 so loading runs no pickled code)::
 
     {"format": "legocli-brick-cnn", "version": 1,
-     "crop": {width_px, height_px, pixel_m, height_unit_m, channels},   # must match crop.py
+     "crop": {width_px, height_px, pixel_m, height_unit_m, channels},   # must match crops.py
      "classes": [11 names],                                            # must match the catalogue
      "info": {...},                                                    # training record (JSON-like)
      "state_dict": {name: tensor}}
@@ -22,18 +22,13 @@ import torch
 
 from legocli.catalog import BRICKS, NUM_CLASSES
 from legocli.errors import WeightsError
-from legocli.learning.crop import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
-from legocli.learning.model import BrickCnn
+from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
+from legocli.perception.classification.network import BrickCnn
 
 DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "brick_cnn.pt"
 """The weights shipped with legocli."""
 FORMAT = "legocli-brick-cnn"
 VERSION = 1
-GEOMETRY_FLOOR = 1e-2
-"""Least geometric score a class keeps in the fusion: a chi-square far off (a geometric misfit
-such as a merged or tipped brick) must not veto what the CNN sees clearly."""
-CNN_FLOOR = 1e-4
-"""Least CNN probability a class keeps in the fusion."""
 
 
 def save_weights(path: Path, model: BrickCnn, info: dict) -> None:
@@ -107,7 +102,7 @@ class CnnClassifier:
         """Class probabilities of stored crops.
 
         Args:
-            crops: (n, 4, 40, 64) uint8 top crops (see :mod:`legocli.learning.crop`); one crop
+            crops: (n, 4, 40, 64) uint8 top crops (see :mod:`legocli.perception.classification.crops`); one crop
                 (4, 40, 64) is taken as a batch of one.
             side: the matching (n, 4, 32, 32) uint8 side crops, or None when there are none
                 (the network then judges from the top crops alone).
@@ -133,7 +128,7 @@ class CnnClassifier:
 
         Args:
             top_view: the upper camera's view the detections were made in.
-            detections: :class:`legocli.perception.localize.Detection` objects (world xy in the
+            detections: :class:`legocli.perception.detection.localize.Detection` objects (world xy in the
                 frame of ``top_view.T_world_camera``).
             side_view: the lower camera's view from the same stop, in the same world frame, or None.
         """
@@ -143,23 +138,3 @@ class CnnClassifier:
         top = np.stack([top_view.top_crop(centre, yaw) for centre, yaw in boxes])
         side = None if side_view is None else np.stack([side_view.side_crop(centre) for centre, _ in boxes])
         return self.predict(top, side)
-
-
-def fuse(geometry_scores, cnn_probabilities) -> np.ndarray:
-    """Fused class probabilities: the normalised product of the geometric scores and the CNN's.
-
-    Each factor is floored (:data:`GEOMETRY_FLOOR`, :data:`CNN_FLOOR`) so that neither can veto a
-    class alone; when the two disagree firmly the result is split, and its low top probability
-    says so.
-
-    Args:
-        geometry_scores: (..., 11) scores of the geometric classifier (rows summing to 1).
-        cnn_probabilities: (..., 11) CNN probabilities, same shape.
-
-    Returns:
-        (..., 11) probabilities, summing to 1 along the last axis.
-    """
-    g = np.maximum(np.asarray(geometry_scores, dtype=np.float64), GEOMETRY_FLOOR)
-    c = np.maximum(np.asarray(cnn_probabilities, dtype=np.float64), CNN_FLOOR)
-    product = g * c
-    return product / product.sum(axis=-1, keepdims=True)

@@ -9,7 +9,9 @@ from perception_synth import PlacedBrick, render, upper_camera_pose
 from legocli.catalog import brick
 from legocli.config import CamerasConfig
 from legocli.geometry.transforms import rot_x, rot_z, se3
-from legocli.learning.crop import (
+from legocli.learning.scenes import T_base_camera, brick_box, camera_pose
+from legocli.perception.camera import CameraModel
+from legocli.perception.classification.crops import (
     CROP_HEIGHT_PX,
     CROP_PIXEL_M,
     CROP_SHAPE,
@@ -20,8 +22,6 @@ from legocli.learning.crop import (
     detection_box,
     encode_height,
 )
-from legocli.learning.scenes import T_base_camera, brick_box, camera_pose
-from legocli.perception.camera import CameraModel
 
 UPPER = CameraModel.from_config(CamerasConfig().upper)
 

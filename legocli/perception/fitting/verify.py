@@ -1,6 +1,6 @@
 """Ray-cast views of placed templates, compared pixel by pixel with the measured depth.
 
-The template fit (:mod:`legocli.perception.match`) reads every point's height straight below it,
+The template fit (:mod:`legocli.perception.fitting.match`) reads every point's height straight below it,
 which cannot tell apart two bricks whose tops are the same: an upside-down X1_Y2_Z2 and an
 upside-down X1_Y2_Z2_TWINFILLET both show a flat 31 x 63 mm bottom at 57 mm. Seen off the optical
 axis they differ in the walls: the X1_Y2_Z2's end walls run 38 mm down to its studs, while the twin
@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from legocli.perception.match import CORRELATION_AREA_M2, SURFACE_SIGMA_M, BrickSamples, Placement, huber
+from legocli.perception.fitting.match import CORRELATION_AREA_M2, SURFACE_SIGMA_M, BrickSamples, Placement, huber
 
 TIE_CHI2 = 4.0
 """Classes whose template misfits are within this of the best are compared by their ray-cast views."""
@@ -82,7 +82,7 @@ def view_misfit(placement: Placement, samples: BrickSamples) -> float:
     """Misfit of a placement's ray-cast view to the measured heights of the samples' rays.
 
     Returns:
-        A chi-square-like number, weighted like :func:`legocli.perception.match.surface_chi2`.
+        A chi-square-like number, weighted like :func:`legocli.perception.fitting.match.surface_chi2`.
     """
     residual = np.abs(cast_heights(placement, samples) - samples.ray_height_m) / SURFACE_SIGMA_M
     return float(huber(residual).sum()) * samples.spacing_m**2 / CORRELATION_AREA_M2
