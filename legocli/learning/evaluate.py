@@ -87,10 +87,11 @@ def _config(weights: str | None) -> Config:
 
 
 @cache
-def _classifier(weights: str | None):
-    from legocli.perception.classification.cnn import CnnClassifier
+def _cnn(weights: str | None):
+    """The CNN with these weights, loaded once per process."""
+    from legocli.perception.pipeline import load_models
 
-    return CnnClassifier.load(weights)
+    return load_models(_config(weights))
 
 
 def _match(centres_xy: list[tuple[float, float]], truth_xy: list[tuple[float, float]]) -> dict[int, int]:
@@ -139,12 +140,12 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
     if not views:
         return []
     poses, photos = settle_and_photograph(world.bricks, views, cfg)
-    classifier = _classifier(weights)
+    cnn = _cnn(weights)
     out = []
     for k, (area, (T_world_upper, T_world_lower)) in enumerate(zip(areas, estimates, strict=True)):
         upper, lower = photos[2 * k], photos[2 * k + 1]
         images = CameraImages(upper.rgb, upper.depth_m, lower.rgb, lower.depth_m)
-        bricks = perceive(images, CameraPoses(T_world_upper, T_world_lower), cfg, classifier)
+        bricks = perceive(images, CameraPoses(T_world_upper, T_world_lower), cfg, cnn)
         # Detections are in the estimated frame; compare them with the truth in the true frame.
         T_true_est = upper.T_world_camera @ invert(T_world_upper)
         centres = [tuple((T_true_est @ [*b.detection.xy_world_m, 0.0, 1.0])[:2]) for b in bricks]
