@@ -43,8 +43,7 @@ class Assignment3:
         nodes = ep.map.nodes_xy
         counts = {self.roles.area_node(a): self.state.count(a) for a in self.roles.areas}
         hazards = list(hazards_for_areas(self.roles.area_nodes, nodes, ep.world.area_radius_m, counts))
-        b = ep.cfg.baskets
-        basket_r = (b.inner_size_m / 2 + b.wall_thickness_m) * math.sqrt(2)
+        basket_r = ep.cfg.baskets.outer_radius_m
         hazards += [Hazard(n, tuple(nodes[n]), basket_r) for n in self.roles.basket_nodes]
         return [h for h in hazards if h.node != exclude_node]
 

@@ -243,8 +243,7 @@ class Episode:
 
     def _obstacles(self, exclude_xy: tuple[float, float]) -> list[tuple[float, float, float]]:
         """Circles the base must not turn into: the baskets (and areas) other than the target."""
-        b = self.cfg.baskets
-        basket_r = (b.inner_size_m / 2 + b.wall_thickness_m) * math.sqrt(2)
+        basket_r = self.cfg.baskets.outer_radius_m
         out = [(x, y, basket_r) for x, y in self.map.baskets_xy if math.dist((x, y), exclude_xy) > 0.3]
         area_r = self.world.area_radius_m + 0.05
         out += [(x, y, area_r) for x, y in self.map.areas_xy if math.dist((x, y), exclude_xy) > 0.3]
@@ -457,8 +456,7 @@ class Episode:
         up and drop it again (bounded by :meth:`_store_report`'s count of drops)."""
         rep = self.result.reports[index]
         basket_xy = self.map.baskets_xy[rep.estimated_class]
-        b = self.cfg.baskets
-        half = b.inner_size_m / 2.0 + b.wall_thickness_m
+        half = self.cfg.baskets.outer_half_size_m
         look = self._look(self._est())
         # Any class: the drop check saw the brick arrive there, and beside a wall it may look different.
         # Seen from above, the basket's own walls look like a brick: nothing on it counts.

@@ -19,7 +19,7 @@ plate stays as thin as the walls."""
 def add_basket(client: int, x_m: float, y_m: float, cfg: BasketConfig) -> int:
     """Create one static open box (a floor plate and four walls) centred at (x, y) on the ground."""
     h, t, half = cfg.wall_height_m, cfg.wall_thickness_m, cfg.inner_size_m / 2.0
-    outer = half + t
+    outer = cfg.outer_half_size_m
     # (half extents, centre offset) of floor and walls
     walls = [
         ((t / 2.0, outer, h / 2.0), (half + t / 2.0, 0.0, h / 2.0)),

@@ -28,7 +28,7 @@ from types import SimpleNamespace
 from typing import Any
 
 from legocli.config import ROBOT_URDF, Config
-from legocli.trace.recorder import CAMERAS, Recorder, SampleClock, check_trace_config
+from legocli.trace.recorder import CAMERAS, Recorder, SampleClock
 
 BATCH = 64
 """Calls pickled and sent together."""
@@ -98,13 +98,9 @@ class RecorderProcess:
         urdf_path: the robot's URDF.
         **params: ``seed``, ``command``, ``map_spec``, ``map_path``, ``map_text``, ``world``, as
             for :class:`Recorder`.
-
-    Raises:
-        ConfigError: for a bad ``cfg.trace``, before any process is started.
     """
 
     def __init__(self, path: str | Path, cfg: Config, *, capture=None, urdf_path: str | Path = ROBOT_URDF, **params):
-        check_trace_config(cfg)
         self.cfg = cfg
         self._clock = SampleClock(cfg.trace.tf_rate_hz)
         self._read = None if capture is None else capture.read

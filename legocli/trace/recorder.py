@@ -23,13 +23,12 @@ import numpy as np
 from legocli import __version__
 from legocli.catalog import brick
 from legocli.config import ROBOT_URDF, Config
-from legocli.errors import ConfigError
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec, world_to_json
 from legocli.geometry.transforms import quat_from_yaw, quat_multiply, quat_rotate
 from legocli.trace import messages as msg
 from legocli.trace.state import JointTree, KinematicState, joint_frames
-from legocli.trace.writer import IMAGE_FORMATS, TraceWriter
+from legocli.trace.writer import TraceWriter
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
@@ -46,15 +45,6 @@ _EDGE_RGBA = (0.6, 0.6, 0.6, 1.0)
 _LABEL_RGBA = (1.0, 1.0, 1.0, 1.0)
 _ESTIMATE_RGBA = (1.0, 0.55, 0.0, 0.6)
 _PLAN_RGBA = (1.0, 0.9, 0.1, 1.0)
-
-
-def check_trace_config(cfg: Config) -> None:
-    """Raise ConfigError for a ``cfg.trace`` a recorder cannot work with."""
-    if not cfg.trace.tf_rate_hz > 0:
-        raise ConfigError(f"trace.tf_rate_hz must be positive, got {cfg.trace.tf_rate_hz!r}")
-    if cfg.trace.image_format not in IMAGE_FORMATS:
-        formats = ", ".join(sorted(IMAGE_FORMATS))
-        raise ConfigError(f"trace.image_format must be one of {formats}, got {cfg.trace.image_format!r}")
 
 
 class SampleClock:
@@ -125,8 +115,7 @@ class Recorder:
             ``legocli.sim.playback.StateCapture(scene)``; not needed when calling :meth:`on_state`.
         urdf_path: the robot's URDF, whose joints give the links' ``/tf`` transforms.
 
-    Raises:
-        ConfigError: for a non-positive ``cfg.trace.tf_rate_hz`` or an unknown image format.
+    ``cfg.trace`` (a positive rate, a known image format) was checked when the config was built.
     """
 
     def __init__(
@@ -143,7 +132,6 @@ class Recorder:
         capture: Callable[[Any], KinematicState] | None = None,
         urdf_path: str | Path = ROBOT_URDF,
     ) -> None:
-        check_trace_config(cfg)
         self.cfg = cfg
         self._capture = capture
         self._capture_read = getattr(capture, "read", None)
@@ -424,7 +412,7 @@ class Recorder:
             msg.text((x, y, 0.3), f"area {k}", _LABEL_RGBA) for k, (x, y) in enumerate(map_spec.areas_xy, start=1)
         ]
         b = self.cfg.baskets
-        size = (b.inner_size_m + 2 * b.wall_thickness_m,) * 2 + (b.wall_height_m,)
+        size = (2 * b.outer_half_size_m,) * 2 + (b.wall_height_m,)
         baskets = [msg.cube((x, y, size[2] / 2), (0, 0, 0, 1), size, _BASKET_RGBA) for x, y in map_spec.baskets_xy]
         basket_labels = [
             msg.text((x, y, 0.35), f"basket {c}: {brick(c).name}", _LABEL_RGBA, 0.08)
