@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from legocli import __version__
+from legocli.cli_config import config_options
 from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
 from legocli.config import FAULT_PROFILES
 from legocli.errors import LegoError
@@ -134,6 +135,7 @@ def cli() -> None:
 @FAULTS
 @CLASSIFIER
 @WEIGHTS
+@config_options
 @click.option(
     "--force",
     is_flag=True,
@@ -150,6 +152,8 @@ def run(
     faults: str,
     classifier: str,
     cnn_weights: Path | None,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
     force: bool,
     quiet: bool,
 ) -> None:
@@ -163,15 +167,17 @@ def run(
     from rich.console import Console
 
     from legocli.config import REPO_ROOT, fault_profile
+    from legocli.config.overrides import load_config
     from legocli.errors import OutputError
     from legocli.mission.outdir import check_writable_folder
     from legocli.mission.outputs import command_line
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
 
     try:
-        cfg = make_config(
+        base = make_config(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
         )
+        cfg, overrides = load_config(base, config_files, sets)
         out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
         inputs = load_inputs(cfg, seed, map_path, world_path)
@@ -179,7 +185,7 @@ def run(
         console = Console(stderr=True, quiet=quiet)
         with console.status(f"assignment {assignment}, seed {seed}: simulating…"):
             try:
-                summary = run_episode(cfg, inputs, out, command_line())
+                summary = run_episode(cfg, inputs, out, command_line(), overrides)
             except OSError as err:
                 raise OutputError(f"--out {out}: cannot write the outputs ({err.strerror or err})") from None
     except LegoError as err:
@@ -206,21 +212,31 @@ def run(
     required=True,
     help="World file to write (JSON).",
 )
-def world(assignment: int, seed: int, map_path: Path | None, out_file: Path) -> None:
+@config_options
+def world(
+    assignment: int,
+    seed: int,
+    map_path: Path | None,
+    out_file: Path,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
+) -> None:
     """Generate the randomised world of a seed, settle it with physics, and write it to a file.
 
     `legocli run --seed S` builds exactly this world when no --world is given.
     """
+    from legocli.config.overrides import load_config
     from legocli.errors import OutputError
     from legocli.formats.world import save_world
     from legocli.mission.outdir import check_writable_folder
     from legocli.mission.runner import load_inputs, make_config
 
     try:
+        cfg, _ = load_config(make_config(assignment), config_files, sets)
         if out_file.name in ("", ".", ".."):
             raise OutputError(f"--output {str(out_file)!r}: expected the name of a file to write")
         check_writable_folder(out_file.parent, f"--output {out_file}: its folder")
-        spec = load_inputs(make_config(assignment), seed, map_path, None).world
+        spec = load_inputs(cfg, seed, map_path, None).world
         try:
             out_file.parent.mkdir(parents=True, exist_ok=True)
             save_world(out_file, spec)
@@ -229,6 +245,61 @@ def world(assignment: int, seed: int, map_path: Path | None, out_file: Path) -> 
     except LegoError as err:
         fail(err)
     click.echo(f"wrote {out_file} ({len(spec.bricks)} bricks)")
+
+
+@cli.group("config")
+def config_group() -> None:
+    """The configuration: every key, its value, unit and meaning, as TOML.
+
+    A command's config starts from its flags (--assignment, --strategy, --faults, --classifier,
+    --weights), then every --config FILE.toml in order, then every --set KEY=VALUE in order; a later
+    value of a key wins. What `config show` prints, --config reads back unchanged.
+    """
+
+
+@config_group.command("show")
+@ASSIGNMENT
+@click.option("--strategy", type=click.Choice(["greedy", "plan"]), default="greedy", show_default=True, help="As run.")
+@FAULTS
+@CLASSIFIER
+@WEIGHTS
+@config_options
+@click.option("--defaults", is_flag=True, help="Show the built-in defaults (no flags, files or --set).")
+@click.option("--explain", is_flag=True, help="Add each key's unit, meaning and allowed values as a comment.")
+def config_show(
+    assignment: int,
+    strategy: str,
+    faults: str,
+    classifier: str | None,
+    cnn_weights: Path | None,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
+    defaults: bool,
+    explain: bool,
+) -> None:
+    """Print the effective config of these flags, --config files and --set values as TOML.
+
+    `legocli config show --set base.lyapunov_kp=5 > my.toml`, then `legocli run --config my.toml`.
+    """
+    from legocli.config import Config, fault_profile
+    from legocli.config.overrides import load_config
+    from legocli.config.toml import dump_toml
+    from legocli.mission.runner import make_config
+
+    try:
+        if defaults and (config_files or sets):
+            raise LegoError("config show --defaults: leave out --config and --set (they change the defaults)")
+        if defaults:
+            cfg = Config()
+        else:
+            weights = str(cnn_weights) if cnn_weights else None
+            base = make_config(assignment, strategy, fault_profile(faults), classifier, weights)
+            cfg, _ = load_config(base, config_files, sets)
+    except LegoError as err:
+        fail(err)
+    what = "built-in defaults" if defaults else "effective config"
+    header = f"legocli {__version__}: {what}; `legocli config show --explain` says what each key is"
+    click.echo(dump_toml(cfg, explain, header=header), nl=False)
 
 
 def main() -> None:

@@ -33,8 +33,16 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     Raises:
         OSError: when the folder cannot be written; no partial file is left behind.
     """
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (see :func:`write_text_atomic`).
+
+    Raises:
+        OSError: when the folder cannot be written; no partial file is left behind.
+    """
     path = Path(path)
-    data = text.encode("utf-8")
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     # os.open with mode 0o666 lets the kernel apply the umask, unlike tempfile's fixed 0o600.
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)

@@ -1,42 +1,28 @@
-"""A sweep's results for people and programs: sweep.json, sweep.csv, sweep.md and rich tables.
+"""A sweep's results for people and programs: sweep.json, sweep.csv, sweep_stats.csv, sweep.md, rich tables.
 
 All of them are rendered from the document built by :func:`legocli.sweep.core.sweep_document`
-(``{"sweep": ..., "rows": [...], "aggregate": {...}}``): one row per seed, then the aggregates.
+(``{"sweep": ..., "rows": [...], "aggregate": {...}, "cells": [...]}``): one row per episode, then
+the aggregates. ``sweep.csv`` holds the episodes only (a tidy table: one row each, with the cell's
+grid values), ``sweep_stats.csv`` the statistics of its numeric columns, per cell and for all.
+With a grid, sweep.md also compares the cells (:func:`cell_rows`); the CSV files are rendered in
+:mod:`legocli.formats.sweep_csv`.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 from rich.table import Table
 
 from legocli.formats.atomic import write_json_atomic, write_text_atomic
+from legocli.formats.sweep_csv import cell_values, grid_keys, sweep_csv, sweep_stats_csv
 
 STAT_COLUMNS = ("n", "mean", "median", "p95", "max", "95 % CI")
 SEED_COLUMNS = ("seed", "status", "success", "bricks", "mission time", "loc. error max", "RTF", "error")
-CSV_FIELDS = (
-    "seed",
-    "status",
-    "success",
-    "completed",
-    "bricks_in_world",
-    "bricks_reported",
-    "bricks_correct",
-    "mission_time_s",
-    "localization_error_max_m",
-    "wall_time_s",
-    "real_time_factor",
-    "peak_rss_mib",
-    "error",
-    "command",
-)
-CSV_STATS = ("mean", "median", "p95")
-"""Aggregate rows appended to sweep.csv below the seeds (the ``seed`` column names the statistic)."""
 
 
-def _value(unit: str, value) -> str:
+def fmt_value(unit: str, value) -> str:
+    """A number for a table, in its unit: ``m`` as mm, ``s``, ``%``, ``x`` (a factor), ``ratio``."""
     if value is None:
         return "—"
     if unit == "m":
@@ -52,7 +38,8 @@ def _value(unit: str, value) -> str:
     return f"{value:.3g}"
 
 
-def _unit(key: str) -> str:
+def key_unit(key: str) -> str:
+    """The table unit of a KPI key (see :func:`fmt_value`), from its suffix."""
     if key.endswith("_m"):
         return "m"
     if key.endswith("_s"):
@@ -72,13 +59,13 @@ def kpi_label(key: str) -> str:
 
 
 def _stats(label: str, stats: dict, unit: str) -> list[str]:
-    return [label, str(stats["n"]), *(_value(unit, stats[k]) for k in ("mean", "median", "p95", "max")), ""]
+    return [label, str(stats["n"]), *(fmt_value(unit, stats[k]) for k in ("mean", "median", "p95", "max")), ""]
 
 
 def _proportion(label: str, prop: dict) -> list[str]:
     lo, hi = prop["wilson95"]
     ci = f"[{lo:.1%}, {hi:.1%}]" if prop["n"] else "—"
-    return [label, str(prop["n"]), _value("%", prop["rate"]), "", "", "", ci]
+    return [label, str(prop["n"]), fmt_value("%", prop["rate"]), "", "", "", ci]
 
 
 def aggregate_rows(doc: dict) -> list[list[str]]:
@@ -86,7 +73,7 @@ def aggregate_rows(doc: dict) -> list[list[str]]:
     agg = doc["aggregate"]
     rows = [_proportion("success rate", agg["success"])]
     for key, stats in agg["kpi"].items():
-        rows.append(_stats(kpi_label(key), stats, _unit(key)))
+        rows.append(_stats(kpi_label(key), stats, key_unit(key)))
     rows.append(_stats("localization error", agg["localization_error_m"], "m"))
     rows.append(_proportion("classification accuracy", agg["classification"]["accuracy"]))
     route = agg["route"]
@@ -97,7 +84,7 @@ def aggregate_rows(doc: dict) -> list[list[str]]:
         rows.append(_proportion("route optimal", route["optimal"]))
     timing = agg["timing"]
     rows.append(_stats("real-time factor", timing["real_time_factor"], "x"))
-    rows.append(["real-time factor, pooled", "", _value("x", timing["pooled_real_time_factor"]), "", "", "", ""])
+    rows.append(["real-time factor, pooled", "", fmt_value("x", timing["pooled_real_time_factor"]), "", "", "", ""])
     return rows
 
 
@@ -114,7 +101,7 @@ def class_rows(doc: dict) -> tuple[list[str], list[list[str]]]:
             [
                 f"{entry['class']} {entry['name']}",
                 str(entry["n"]),
-                _value("%", entry["rate"]),
+                fmt_value("%", entry["rate"]),
                 f"[{lo:.0%}, {hi:.0%}]" if entry["n"] else "—",
                 *(str(x) if x else "·" for x in counts),
                 str(missed) if missed else "·",
@@ -124,21 +111,28 @@ def class_rows(doc: dict) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
+def seed_header(doc: dict) -> list[str]:
+    """The columns of :func:`seed_rows`: the cell and its grid values first, with a grid."""
+    return (["cell", *grid_keys(doc)] if grid_keys(doc) else []) + list(SEED_COLUMNS)
+
+
 def seed_rows(doc: dict) -> list[list[str]]:
-    """One text row per seed (:data:`SEED_COLUMNS`)."""
+    """One text row per episode (:func:`seed_header`)."""
     rows = []
     for r in doc["rows"]:
         ran = r["status"] in ("ok", "incomplete")
         status = r["status"] + (" (resumed)" if r.get("resumed") else "")
+        cell = [str(r.get("cell", 0)), *map(str, cell_values(doc, r.get("cell", 0)))] if grid_keys(doc) else []
         rows.append(
             [
+                *cell,
                 str(r["seed"]),
                 status,
                 "yes" if r["success"] else "no",
                 f"{r['bricks_correct']}/{r['bricks_in_world']}" if ran else "—",
-                _value("s", r.get("mission_time_s")),
-                _value("m", r.get("localization_error_max_m")),
-                _value("x", r.get("real_time_factor")),
+                fmt_value("s", r.get("mission_time_s")),
+                fmt_value("m", r.get("localization_error_max_m")),
+                fmt_value("x", r.get("real_time_factor")),
                 r["error"] or "",
             ]
         )
@@ -162,12 +156,14 @@ def _rich(title: str, header, rows, numeric_from: int = 1) -> Table:
 
 
 def seeds_table(doc: dict) -> Table:
-    """Rich table with one row per seed."""
+    """Rich table with one row per episode."""
     table = Table(title=_title(doc))
-    for col in SEED_COLUMNS:
+    header = seed_header(doc)
+    for col in header:
         table.add_column(col, justify="right" if col in ("seed", "mission time", "loc. error max", "RTF") else "left")
+    status = header.index("status")
     for row in seed_rows(doc):
-        style = "red" if row[1].startswith(("failed", "timeout")) else None
+        style = "red" if row[status].startswith(("failed", "timeout")) else None
         table.add_row(*row, style=style)
     return table
 
@@ -181,6 +177,64 @@ def classes_table(doc: dict) -> Table:
     """Rich table of per-class accuracy and the confusion matrix (rows: true, columns: estimated)."""
     header, rows = class_rows(doc)
     return _rich("per-class accuracy and confusion matrix (columns: estimated class)", header, rows)
+
+
+def _with_interval(unit: str, stats: dict) -> str:
+    """``mean ± half-width`` of its 95 % interval (the mean alone when there is none)."""
+    text = fmt_value(unit, stats["mean"])
+    if stats.get("ci95") is None:
+        return text
+    half = (stats["ci95"][1] - stats["ci95"][0]) / 2.0
+    return f"{text} ± {fmt_value(unit, half)}"
+
+
+def cell_header(doc: dict) -> list[str]:
+    """The columns of :func:`cell_rows`."""
+    kpis = [kpi_label(k) for k in doc["aggregate"]["kpi"]]
+    route = ["route / oracle"] if doc["aggregate"]["route"] is not None else []
+    return ["cell", *grid_keys(doc), "episodes", "success rate", "95 % CI", *kpis, "loc. error p95", *route]
+
+
+def cell_rows(doc: dict) -> list[list[str]]:
+    """One text row per cell of the grid: its values, success rate with its Wilson interval, each
+    KPI's mean ± the half-width of its 95 % t interval, the localization error's p95, route / oracle."""
+    rows = []
+    for cell in doc["cells"]:
+        agg = cell["aggregate"]
+        success = agg["success"]
+        lo, hi = success["wilson95"]
+        route = [] if doc["aggregate"]["route"] is None else ["—"]
+        if agg["route"] is not None:
+            route = [_with_interval("ratio", agg["route"]["ratio_to_oracle"])]
+        kpis = [_with_interval(key_unit(k), agg["kpi"].get(k) or {"mean": None}) for k in doc["aggregate"]["kpi"]]
+        rows.append(
+            [
+                str(cell["index"]),
+                *map(str, cell_values(doc, cell["index"])),
+                str(agg["episodes"]["ran"]),
+                fmt_value("%", success["rate"]),
+                f"[{lo:.1%}, {hi:.1%}]" if success["n"] else "—",
+                *kpis,
+                fmt_value("m", agg["localization_error_m"]["p95"]),
+                *route,
+            ]
+        )
+    return rows
+
+
+def cells_table(doc: dict) -> Table:
+    """Rich table comparing the cells of the grid (see :func:`cell_rows`)."""
+    return _rich("cells of the grid (KPIs: mean ± 95 % interval)", cell_header(doc), cell_rows(doc))
+
+
+def cells_markdown(doc: dict) -> str:
+    """The ``## Cells`` section of sweep.md: the comparison table and where the plot is."""
+    seeds = doc["sweep"]["seeds"]
+    return (
+        f"## Cells\n\nEvery cell ran the same {len(seeds)} seeds. Success: rate and 95 % Wilson interval; "
+        "KPIs: mean ± half-width of the 95 % Student t interval. Plot: sweep.png.\n\n"
+        + _md_table(cell_header(doc), cell_rows(doc))
+    )
 
 
 def _md_table(header, rows) -> str:
@@ -209,45 +263,25 @@ def sweep_markdown(doc: dict) -> str:
     failed = [r for r in doc["rows"] if r["status"] in ("failed", "timeout")]
     parts = [
         "\n".join(notes),
-        "## Seeds\n\n" + _md_table(SEED_COLUMNS, seed_rows(doc)),
+        "## Episodes\n\n" + _md_table(seed_header(doc), seed_rows(doc)),
         "## Aggregates\n\n" + _md_table(("metric", *STAT_COLUMNS), aggregate_rows(doc)),
         "## Per-class accuracy and confusion matrix\n\nRows: true class; columns: estimated class.\n\n"
         + _md_table(header, rows),
     ]
+    if grid_keys(doc):
+        parts.insert(1, cells_markdown(doc))
     if failed:
         parts.append(
-            "## Failed seeds\n\n" + "\n".join(f"- seed {r['seed']}: {r['error']}  \n  `{r['command']}`" for r in failed)
+            "## Failed episodes\n\n" + "\n".join(f"- {r['folder']}: {r['error']}  \n  `{r['command']}`" for r in failed)
         )
     return "\n\n".join(parts) + "\n"
 
 
-def csv_columns(kpi_keys) -> list[str]:
-    """The columns of sweep.csv: the fixed ones with the KPI keys after the per-seed figures."""
-    return [*CSV_FIELDS[:9], *sorted(kpi_keys), *CSV_FIELDS[9:]]
-
-
-def sweep_csv(doc: dict) -> str:
-    """The text of sweep.csv: one row per seed, then the mean, median and p95 of each numeric column.
-
-    The statistics come from ``doc["column_stats"]`` (see :func:`legocli.sweep.aggregate.column_stats`).
-    """
-    fields = csv_columns(doc["aggregate"]["kpi"])
-    out = io.StringIO()
-    writer = csv.DictWriter(out, fieldnames=fields, lineterminator="\n", extrasaction="ignore")
-    writer.writeheader()
-    for r in doc["rows"]:
-        writer.writerow({**{k: r.get(k) for k in fields}, **r.get("kpi", {})})
-    for stat in CSV_STATS:
-        row = {"seed": stat, "status": "aggregate"}
-        row.update({col: stats[stat] for col, stats in doc["column_stats"].items()})
-        writer.writerow(row)
-    return out.getvalue()
-
-
 def write_sweep_files(out_dir: Path, doc: dict) -> list[Path]:
-    """Write sweep.json, sweep.csv and sweep.md into ``out_dir`` (atomically); returns their paths."""
-    paths = [out_dir / "sweep.json", out_dir / "sweep.csv", out_dir / "sweep.md"]
+    """Write sweep.json, sweep.csv, sweep_stats.csv and sweep.md into ``out_dir`` (atomically); returns their paths."""
+    paths = [out_dir / name for name in ("sweep.json", "sweep.csv", "sweep_stats.csv", "sweep.md")]
     write_json_atomic(paths[0], doc)
     write_text_atomic(paths[1], sweep_csv(doc))
-    write_text_atomic(paths[2], sweep_markdown(doc))
+    write_text_atomic(paths[2], sweep_stats_csv(doc))
+    write_text_atomic(paths[3], sweep_markdown(doc))
     return paths

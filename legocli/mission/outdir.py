@@ -149,8 +149,13 @@ def check_previous_run(out_dir: str | Path, identity: RunIdentity, force: bool, 
     return True
 
 
-def check_previous_sweep(out_dir: str | Path, identity: RunIdentity, force: bool, flag: str = "--out") -> None:
-    """Refuse a sweep folder whose ``sweep.json`` belongs to another sweep (assignment, map, config).
+def check_previous_sweep(
+    out_dir: str | Path, identity: RunIdentity, force: bool, flag: str = "--out", grid: dict | None = None
+) -> None:
+    """Refuse a sweep folder whose ``sweep.json`` belongs to another sweep (assignment, map, config, grid).
+
+    Args:
+        grid: the sweep's ``{key: [values]}`` (its cells' folders hold other settings under another grid).
 
     Raises:
         OutputError: when it does and ``force`` is False.
@@ -160,6 +165,8 @@ def check_previous_sweep(out_dir: str | Path, identity: RunIdentity, force: bool
         return
     recorded = doc.get("sweep") if isinstance(doc, dict) else None
     differences = identity.differences(recorded) if recorded is not None else ["its sweep.json is not a legocli sweep"]
+    if isinstance(recorded, dict) and _canonical(recorded.get("grid") or {}) != _canonical(grid or {}):
+        differences.append(f"grid {recorded.get('grid') or {}}, not {grid or {}}")
     if differences:
         raise OutputError(
             f"{flag} {out_dir}: the folder holds a different sweep ({'; '.join(differences)}); "

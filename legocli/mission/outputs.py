@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from legocli import __version__
 from legocli.config import Config
@@ -17,17 +19,31 @@ WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Fields of summary.json that depend on the machine, not on the seed and config."""
 
 
-def build_summary(result: EpisodeResult, world: WorldSpec, cfg: Config, map_path: str, command: str) -> dict:
-    """The content of ``summary.json``."""
+def build_summary(
+    result: EpisodeResult,
+    world: WorldSpec,
+    cfg: Config,
+    map_path: str,
+    command: str,
+    overrides: Mapping[str, Any] | None = None,
+    cell: Mapping[str, Any] | None = None,
+) -> dict:
+    """The content of ``summary.json``.
+
+    Args:
+        overrides: ``{key: value}`` the config files and ``--set`` gave (``config`` holds the result).
+        cell: a sweep cell's ``{"index", "overrides"}``; recorded (as ``cell``) only when given.
+    """
     map_spec = world.map_spec()
     scored = score(result, world, map_spec.baskets_xy, cfg.baskets)
-    return {
+    summary = {
         "legocli_version": __version__,
         "command": command,
         "assignment": result.assignment,
         "seed": result.seed,
         "map": map_path,
         "config": cfg.to_dict(),
+        "overrides": dict(overrides or {}),
         "strategy": cfg.mission.strategy if result.assignment == 3 else None,
         "completed": result.completed,
         "success": scored["success"],
@@ -47,6 +63,9 @@ def build_summary(result: EpisodeResult, world: WorldSpec, cfg: Config, map_path
         "faults": {"profile": cfg.faults.profile, "injected": list(result.faults)},
         "events": [{"time_s": e.time_s, "kind": e.kind, "message": e.message, "area": e.area} for e in result.events],
     }
+    if cell is not None:
+        summary["cell"] = dict(cell)
+    return summary
 
 
 def write_run(out_dir: Path, result: EpisodeResult, world: WorldSpec, summary: dict) -> None:

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from legocli.config import MAPS_DIR, Config, FaultConfig, MissionConfig
 from legocli.errors import LegoError
@@ -100,11 +102,22 @@ def prepare_out_dir(cfg: Config, inputs: RunInputs, out_dir: Path, force: bool =
     prepare_run_folder(out_dir, identity, force)
 
 
-def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> dict:
+def run_episode(
+    cfg: Config,
+    inputs: RunInputs,
+    out_dir: Path,
+    command: str,
+    overrides: Mapping[str, Any] | None = None,
+    cell: Mapping[str, Any] | None = None,
+) -> dict:
     """Simulate one episode and write its folder; returns the summary (as in summary.json).
 
     The trace is written to a temporary name in the folder and renamed when complete, like every
     other output, so a killed run never leaves a half-written ``trace.mcap``.
+
+    Args:
+        overrides: ``{key: value}`` the config files and ``--set`` gave, recorded with the config.
+        cell: a sweep cell's ``{"index", "overrides"}``, recorded when given.
     """
     from legocli.mission.episode import Episode
     from legocli.mission.outputs import build_summary, write_run
@@ -130,13 +143,15 @@ def run_episode(cfg: Config, inputs: RunInputs, out_dir: Path, command: str) -> 
                 map_text=inputs.world.map_text,
                 world=inputs.world,
                 capture=StateCapture(scene),
+                overrides=overrides,
+                cell=cell,
             )
             recorders.append(rec)
             return rec
 
     try:
         result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed, recorder_factory=factory).run()
-        summary = build_summary(result, inputs.world, cfg, inputs.map_path, command)
+        summary = build_summary(result, inputs.world, cfg, inputs.map_path, command, overrides, cell)
         for rec in recorders:
             rec.finish(summary, result.final_bricks)
     finally:

@@ -6,7 +6,9 @@ of the aggregate is identical for the same seeds whatever ran them.
 
 Sources: the Wilson score interval is from E. B. Wilson, "Probable inference, the law of
 succession, and statistical inference", JASA 22 (1927); percentiles interpolate linearly between
-order statistics (Hyndman & Fan's definition 7, numpy's default).
+order statistics (Hyndman & Fan's definition 7, numpy's default); the interval of a mean is
+Student's t interval, with the t distribution's closed form for whole degrees of freedom
+(Abramowitz & Stegun, Handbook of Mathematical Functions, 26.7.3-5).
 """
 
 from __future__ import annotations
@@ -66,17 +68,59 @@ def percentile(values: Sequence[float], q: float) -> float:
     return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
 
 
-def describe(values: Iterable[float | None]) -> dict:
-    """Count, mean, median, 95th percentile, min and max of the values that are not None.
+def t_within(t: float, df: int) -> float:
+    """P(|T| <= t) for Student's t with ``df`` (whole, >= 1) degrees of freedom, ``t >= 0``."""
+    theta = math.atan(t / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    term, total = 1.0, 1.0
+    if df % 2:  # odd: 2/pi (theta + sin cos (1 + 2/3 cos^2 + 2*4/(3*5) cos^4 + ...))
+        for k in range(1, (df - 1) // 2):
+            term *= c2 * (2 * k) / (2 * k + 1)
+            total += term
+        inner = math.sin(theta) * math.cos(theta) * total if df > 1 else 0.0
+        return 2.0 / math.pi * (theta + inner)
+    for k in range(1, df // 2):  # even: sin (1 + 1/2 cos^2 + 1*3/(2*4) cos^4 + ...)
+        term *= c2 * (2 * k - 1) / (2 * k)
+        total += term
+    return math.sin(theta) * total
 
-    Every statistic is None when there is no value.
+
+def t_quantile_95(df: int) -> float:
+    """The t with ``P(|T| <= t) = 0.95`` for ``df`` degrees of freedom (12.71 for 1, 1.96 for many)."""
+    if df > 100:  # Cornish-Fisher expansion around the normal quantile (A&S 26.7.5): error < 1e-6 here
+        z = Z_95
+        return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
+    lo, hi = 0.0, 1.0
+    while t_within(hi, df) < 0.95:
+        hi *= 2.0
+    for _ in range(100):  # bisection to well below float resolution of the answer
+        mid = (lo + hi) / 2.0
+        lo, hi = (mid, hi) if t_within(mid, df) < 0.95 else (lo, mid)
+    return (lo + hi) / 2.0
+
+
+def mean_interval(values: Sequence[float]) -> list[float] | None:
+    """95 % Student t interval ``[low, high]`` of the mean of the values (None for fewer than 2)."""
+    if len(values) < 2:
+        return None
+    mean = statistics.fmean(values)
+    half = t_quantile_95(len(values) - 1) * statistics.stdev(values) / math.sqrt(len(values))
+    return [mean - half, mean + half]
+
+
+def describe(values: Iterable[float | None]) -> dict:
+    """Count, mean (with its 95 % t interval ``ci95``), median, 95th percentile, min and max of the
+    values that are not None.
+
+    Every statistic is None when there is no value (``ci95`` also when there is only one).
     """
     vals = [float(v) for v in values if v is not None]
     if not vals:
-        return {"n": 0, "mean": None, "median": None, "p95": None, "min": None, "max": None}
+        return {"n": 0, "mean": None, "ci95": None, "median": None, "p95": None, "min": None, "max": None}
     return {
         "n": len(vals),
         "mean": statistics.fmean(vals),
+        "ci95": mean_interval(vals),
         "median": statistics.median(vals),
         "p95": percentile(vals, 95.0),
         "min": min(vals),

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import click
 
+from legocli.cli_config import config_options
 from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, EXIT_INTERRUPTED
 
 EXIT_SEED_FAILED = EXIT_INCOMPLETE
@@ -72,8 +73,14 @@ def _episode_fn(spec: str):
 
 
 def _canonical_command(spec, executor: str, address: str | None) -> str:
-    """The ``legocli sweep`` command that redoes this sweep, spelled out whatever the user typed."""
+    """The ``legocli sweep`` command that redoes this sweep, spelled out whatever the user typed.
+
+    The values of ``--config`` files are spelled out as ``--set``, so the command needs no file.
+    """
     import shlex
+
+    from legocli.config.overrides import set_text
+    from legocli.sweep.spec import grid_text
 
     parts = ["legocli", "sweep", "--assignment", str(spec.assignment), "--seeds", str(len(spec.seeds))]
     parts += ["--start-seed", str(spec.seeds[0])]
@@ -84,6 +91,10 @@ def _canonical_command(spec, executor: str, address: str | None) -> str:
     faults = spec.config.get("faults", {}).get("profile", "none")
     if faults != "none":
         parts += ["--faults", faults]
+    for key, value in spec.overrides.items():
+        parts += ["--set", set_text(key, value)]
+    for key, values in spec.grid:
+        parts += ["--grid", grid_text(key, values)]
     parts += ["--executor", executor] + (["--address", address] if address else [])
     parts += ["--episode-timeout", f"{spec.timeout_s:g}", "--out", str(spec.out_dir)]
     return shlex.join(parts)
@@ -167,6 +178,16 @@ class _Progress:
     show_default=True,
     help="Fault profile of every episode (see `legocli run --help`).",
 )
+@config_options
+@click.option(
+    "--grid",
+    "grids",
+    multiple=True,
+    metavar="KEY=V1,V2,...",
+    help="Run every seed with each value of a config key, e.g. base.lyapunov_kp=5,10 or mission.strategy=greedy,plan "
+    "(repeatable: the cartesian product of the values; applied after --config and --set). Each setting is a cell, "
+    "compared on the same seeds in sweep.md and sweep.png.",
+)
 @click.option(
     "--jobs", "-j", type=click.IntRange(1, MAX_JOBS), default=None, help="Episodes at once. Default: all cores."
 )
@@ -190,7 +211,9 @@ class _Progress:
     show_default=True,
     help="Wall-time limit of one episode, seconds; then its worker is killed and the seed is failed.",
 )
-@click.option("--resume", is_flag=True, help="Skip seeds whose summary.json in the folder matches this sweep.")
+@click.option(
+    "--resume", is_flag=True, help="Skip episodes (cell, seed) whose summary.json in the folder matches this sweep."
+)
 @click.option(
     "--force", is_flag=True, help="Overwrite a sweep folder that holds a different sweep (assignment, map or config)."
 )
@@ -199,7 +222,8 @@ class _Progress:
     "out_dir",
     type=click.Path(path_type=Path, file_okay=False),
     default=None,
-    help="Sweep folder (seed-<n>/ per episode). Default: outputs/sweep-a<N>-s<S>-k<K>/.",
+    help="Sweep folder (seed-<n>/ per episode, cell-<k>/seed-<n>/ with --grid). "
+    "Default: outputs/sweep-a<N>-s<S>-k<K>/.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the aggregates as JSON instead of the tables.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no tables (files are still written).")
@@ -208,12 +232,15 @@ def sweep_command(**options) -> None:
     """Run many seeds of an assignment in parallel and aggregate the course's KPIs.
 
     Seeds S ... S+K-1 each run in a worker process of their own (one PyBullet client each) and
-    write the same files as `legocli run` into seed-<n>/. At the end sweep.json, sweep.csv and
-    sweep.md hold one row per seed, then the aggregates: success rate with its 95 % Wilson
-    interval, each KPI as mean / median / p95, localization error, per-class accuracy and the
-    confusion matrix, route length against the oracle, real-time factor. A seed that raises or
-    exceeds --episode-timeout is recorded with its error and the `legocli run` command that
-    reproduces it. Ctrl-C stops the sweep and keeps what finished; --resume goes on from there.
+    write the same files as `legocli run` into seed-<n>/. At the end sweep.json, sweep.csv (one
+    row per episode), sweep_stats.csv and sweep.md hold the results and the aggregates: success
+    rate with its 95 % Wilson interval, each KPI as mean / median / p95, localization error,
+    per-class accuracy and the confusion matrix, route length against the oracle, real-time
+    factor. With --grid, every setting of the grid (a cell) runs the same seeds into
+    cell-<k>/seed-<n>/, sweep.md compares the cells and sweep.png plots the KPIs against the grid.
+    An episode that raises or exceeds --episode-timeout is recorded with its error and the
+    `legocli run` command that reproduces it. Ctrl-C stops the sweep and keeps what finished;
+    --resume goes on from there.
     """
     from legocli.cli_support import run_reporting_errors
 
@@ -228,6 +255,9 @@ def _sweep(
     map_path: Path | None,
     strategy: str | None,
     faults: str,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
+    grids: tuple[str, ...],
     jobs: int | None,
     executor: str,
     address: str | None,
@@ -241,14 +271,22 @@ def _sweep(
 ) -> int:
     from rich.console import Console
 
+    from legocli.config.overrides import load_config, parse_grid
     from legocli.errors import LegoError
     from legocli.formats.atomic import dumps_json
     from legocli.formats.mapfile import load_map
-    from legocli.formats.sweep_tables import aggregate_table, classes_table, seeds_table, write_sweep_files
+    from legocli.formats.sweep_tables import (
+        aggregate_table,
+        cells_table,
+        classes_table,
+        seeds_table,
+        write_sweep_files,
+    )
     from legocli.mission.outdir import RunIdentity, check_previous_sweep, check_writable_folder
     from legocli.mission.runner import default_map
     from legocli.sweep.core import SweepSpec, run_sweep, seeds_range, sweep_document
     from legocli.sweep.executors import make_executor
+    from legocli.sweep.spec import make_cells
 
     if start_seed + count - 1 > MAX_SEED:
         raise LegoError(f"--start-seed {start_seed} --seeds {count}: the last seed would exceed {MAX_SEED}")
@@ -256,13 +294,16 @@ def _sweep(
 
     if not math.isfinite(timeout_s):
         raise LegoError(f"--episode-timeout: expected a finite number of seconds, got {timeout_s}")
-    cfg = _config(assignment, strategy, faults)
+    cfg, overrides = load_config(_config(assignment, strategy, faults), config_files, sets)
+    grid = tuple(parse_grid(text) for text in grids)
+    cells = make_cells(cfg.to_dict(), grid) if grid else ()  # every cell's config is checked here
     map_abs = str(map_path.resolve()) if map_path is not None else None
     load_map(map_abs or default_map(assignment))  # a bad map fails here, once, not in every worker
     out_dir = out_dir or default_out_dir(assignment, start_seed, count)
     check_writable_folder(out_dir)
     map_label = map_abs or str(default_map(assignment))
-    check_previous_sweep(out_dir, RunIdentity(assignment, None, map_label, cfg.to_dict()), force)
+    grid_record = {key: list(values) for key, values in grid}
+    check_previous_sweep(out_dir, RunIdentity(assignment, None, map_label, cfg.to_dict()), force, grid=grid_record)
     fn = _episode_fn(episode)
     pool = make_executor(executor, jobs, address)
     spec = SweepSpec(
@@ -275,11 +316,18 @@ def _sweep(
         strategy=strategy,
         timeout_s=timeout_s,
         resume=resume,
+        overrides=overrides,
+        grid=grid,
+        cells=cells,
     )
     with _Progress(quiet or as_json, f"sweep a{assignment}") as progress:
         result = run_sweep(spec, pool, fn, progress)
     doc = sweep_document(spec, result, pool.describe(), _canonical_command(spec, executor, address))
     write_sweep_files(spec.out_dir, doc)
+    if grid:
+        from legocli.sweep.plot import write_sweep_plot
+
+        write_sweep_plot(spec.out_dir / "sweep.png", doc)
     # Piped or redirected, rich would wrap at 80 columns; the confusion matrix needs more.
     out = Console(quiet=quiet, width=None if sys.stdout.isatty() else 160)
     if as_json:
@@ -288,9 +336,12 @@ def _sweep(
         out.print(seeds_table(doc))
         out.print(aggregate_table(doc))
         out.print(classes_table(doc))
-        out.print(f"outputs in [bold]{spec.out_dir}[/] (sweep.json, sweep.csv, sweep.md)")
+        if grid:
+            out.print(cells_table(doc))
+        files = "sweep.json, sweep.csv, sweep_stats.csv, sweep.md" + (", sweep.png" if grid else "")
+        out.print(f"outputs in [bold]{spec.out_dir}[/] ({files})")
     if result.interrupted:
-        click.echo(f"legocli: interrupted; {len(result.not_run)} seeds not run (use --resume)", err=True)
+        click.echo(f"legocli: interrupted; {len(result.not_run)} episodes not run (use --resume)", err=True)
         return EXIT_INTERRUPTED
     failed = sum(r["status"] in ("failed", "timeout") for r in result.rows)
     return EXIT_SEED_FAILED if failed else EXIT_DONE

@@ -1,12 +1,15 @@
-"""The sweep loop: hand seeds to an executor, enforce timeouts, keep every result, resume.
+"""The sweep loop: hand episodes to an executor, enforce timeouts, keep every result, resume.
+
+An episode is a :class:`~legocli.sweep.spec.Task`: a cell of the grid and a seed (a sweep without a
+grid has one cell).
 
 The loop never holds more jobs in flight than the executor has slots, so a job's clock starts
 when it is handed to a free worker (a fresh worker's start-up counts towards its first job).
 A job past its timeout has its worker killed and is recorded as ``timeout``; a job whose worker
 dies is recorded as ``failed``; either way the row keeps the error and the ``legocli run`` command
 that reproduces the seed, and the other seeds go on. Ctrl-C kills the jobs in flight and returns
-what finished. With ``resume``, a seed whose ``summary.json`` is in its folder and matches the
-sweep (assignment, seed, map, config) is read back instead of run again.
+what finished. With ``resume``, an episode whose ``summary.json`` is in its folder and matches it
+(assignment, seed, map, its cell's config) is read back instead of run again.
 """
 
 from __future__ import annotations
@@ -15,79 +18,27 @@ import json
 import math
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from legocli.formats.atomic import write_text_atomic
-from legocli.formats.sweep_tables import csv_columns
+from legocli.formats.sweep_csv import csv_columns
 from legocli.sweep.aggregate import aggregate, column_stats, episode_success
 from legocli.sweep.executor_base import SweepExecutor
-from legocli.sweep.job import EpisodeFn, Outcome, SeedJob, run_command
+from legocli.sweep.job import EpisodeFn, Outcome
+from legocli.sweep.spec import SweepSpec, Task, seeds_range
+
+__all__ = ["SweepSpec", "Task", "run_sweep", "seeds_range", "sweep_document"]
 
 POLL_S = 0.25
 """Longest wait between two looks at the jobs in flight (progress and deadlines), seconds."""
 
 
 @dataclass(frozen=True)
-class SweepSpec:
-    """What to sweep.
-
-    Attributes:
-        assignment: the assignment number.
-        seeds: the seeds to run, in order.
-        config: ``Config.to_dict()`` of every episode.
-        out_dir: the sweep's folder; seed ``n`` goes to ``seed-<n>/``.
-        map_label: the map as the summaries name it (``summary["map"]``).
-        map_path: absolute path of ``--map``, None for the assignment's default map.
-        strategy: the ``--strategy`` given, for the reproducing command (None: default).
-        timeout_s: wall-time limit of one episode, seconds; None for no limit.
-        resume: read back matching finished seeds instead of running them.
-    """
-
-    assignment: int
-    seeds: tuple[int, ...]
-    config: dict
-    out_dir: Path
-    map_label: str
-    map_path: str | None = None
-    strategy: str | None = None
-    timeout_s: float | None = 600.0
-    resume: bool = False
-
-    def seed_dir(self, seed: int) -> Path:
-        """The folder of one seed's outputs."""
-        return self.out_dir / f"seed-{seed}"
-
-    def command(self, seed: int) -> str:
-        """The ``legocli run`` command that reproduces ``seed``."""
-        faults = self.config.get("faults", {}).get("profile", "none")
-        return run_command(
-            self.assignment,
-            seed,
-            self.seed_dir(seed),
-            self.map_path,
-            self.strategy,
-            None if faults == "none" else faults,
-        )
-
-    def job(self, seed: int, ship_files: bool) -> SeedJob:
-        """The job of one seed; with ``ship_files`` the worker sends its files back."""
-        return SeedJob(
-            seed=seed,
-            assignment=self.assignment,
-            config=self.config,
-            map_path=self.map_path,
-            map_label=self.map_label,
-            out_dir=None if ship_files else str(self.seed_dir(seed)),
-            command=self.command(seed),
-        )
-
-
-@dataclass(frozen=True)
 class SweepCounts:
-    """Progress of a sweep: seeds to run this time, finished, failed among them, in flight."""
+    """Progress of a sweep: episodes to run this time, finished, failed among them, in flight, resumed."""
 
     total: int
     done: int
@@ -101,16 +52,16 @@ class SweepResult:
     """What a sweep produced.
 
     Attributes:
-        rows: one row per seed that ran or was resumed, in seed order.
-        summaries: seed -> summary of every seed that produced one.
-        not_run: seeds left when the sweep was interrupted.
+        rows: one row per episode that ran or was resumed, by cell, then seed.
+        summaries: task -> summary of every episode that produced one.
+        not_run: episodes left when the sweep was interrupted.
         interrupted: True when Ctrl-C stopped the sweep.
         wall_s: wall time of the sweep, seconds.
     """
 
     rows: list[dict] = field(default_factory=list)
-    summaries: dict[int, dict] = field(default_factory=dict)
-    not_run: list[int] = field(default_factory=list)
+    summaries: dict[Task, dict] = field(default_factory=dict)
+    not_run: list[Task] = field(default_factory=list)
     interrupted: bool = False
     wall_s: float = 0.0
 
@@ -119,29 +70,30 @@ def _canonical(obj):
     return json.loads(json.dumps(obj))
 
 
-def load_resumable(spec: SweepSpec, seed: int) -> dict | None:
-    """The summary of ``seed`` in its folder when it belongs to this sweep, else None."""
-    path = spec.seed_dir(seed) / "summary.json"
+def load_resumable(spec: SweepSpec, task: Task) -> dict | None:
+    """The summary in an episode's folder when it belongs to this sweep and cell, else None."""
+    path = spec.folder(task) / "summary.json"
     try:
         summary = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     matches = (
         isinstance(summary, dict)
-        and summary.get("seed") == seed
+        and summary.get("seed") == task.seed
         and summary.get("assignment") == spec.assignment
         and summary.get("map") == spec.map_label
-        and summary.get("config") == _canonical(spec.config)
+        and summary.get("config") == _canonical(spec.cell(task.cell).config)
     )
     return summary if matches else None
 
 
-def summary_row(seed: int, summary: dict, command: str) -> dict:
-    """The sweep table's row of a seed that produced a summary."""
+def summary_row(spec: SweepSpec, task: Task, summary: dict) -> dict:
+    """The sweep table's row of an episode that produced a summary."""
     kpi = summary.get("kpi", {})
     errors = [b["localization_error_m"] for b in summary["bricks"] if b.get("localization_error_m") is not None]
     return {
-        "seed": seed,
+        "cell": task.cell,
+        "seed": task.seed,
         "status": "ok" if summary["completed"] else "incomplete",
         "success": episode_success(summary),
         "completed": summary["completed"],
@@ -154,21 +106,22 @@ def summary_row(seed: int, summary: dict, command: str) -> dict:
         "wall_time_s": summary["wall_time_s"],
         "real_time_factor": summary["real_time_factor"],
         "error": None,
-        "command": command,
-        "folder": f"seed-{seed}",
+        "command": spec.command(task),
+        "folder": spec.relative_folder(task),
     }
 
 
-def failed_row(seed: int, status: str, error: str, command: str) -> dict:
-    """The row of a seed that produced no summary (``failed`` or ``timeout``)."""
+def failed_row(spec: SweepSpec, task: Task, status: str, error: str) -> dict:
+    """The row of an episode that produced no summary (``failed`` or ``timeout``)."""
     return {
-        "seed": seed,
+        "cell": task.cell,
+        "seed": task.seed,
         "status": status,
         "success": False,
         "completed": False,
         "error": error,
-        "command": command,
-        "folder": f"seed-{seed}",
+        "command": spec.command(task),
+        "folder": spec.relative_folder(task),
     }
 
 
@@ -179,30 +132,29 @@ def _write_files(folder: Path, files: dict[str, bytes]) -> None:
         path.write_bytes(data)
 
 
-def _record_failure(spec: SweepSpec, seed: int, status: str, error: str, details: str | None) -> dict:
-    command = spec.command(seed)
-    folder = spec.seed_dir(seed)
+def _record_failure(spec: SweepSpec, task: Task, status: str, error: str, details: str | None) -> dict:
+    folder = spec.folder(task)
     folder.mkdir(parents=True, exist_ok=True)
-    text = f"{status}: {error}\nreproduce with: {command}\n"
+    text = f"{status}: {error}\nreproduce with: {spec.command(task)}\n"
     write_text_atomic(folder / "error.txt", text + (f"\n{details}" if details else ""))
-    return failed_row(seed, status, error, command)
+    return failed_row(spec, task, status, error)
 
 
-def _record(spec: SweepSpec, result: SweepResult, seed: int, future: Future) -> dict:
+def _record(spec: SweepSpec, result: SweepResult, task: Task, future: Future) -> dict:
     try:
         outcome: Outcome = future.result()
-    except Exception as exc:  # noqa: BLE001 - the worker died; the reason is the seed's error
-        return _record_failure(spec, seed, "failed", f"worker died: {type(exc).__name__}: {exc}", None)
+    except Exception as exc:  # noqa: BLE001 - the worker died; the reason is the episode's error
+        return _record_failure(spec, task, "failed", f"worker died: {type(exc).__name__}: {exc}", None)
     worker = {"host": outcome.host, "pid": outcome.pid, "wall_s": outcome.wall_s}
     if outcome.error is not None:
-        row = _record_failure(spec, seed, "failed", outcome.error, outcome.traceback)
+        row = _record_failure(spec, task, "failed", outcome.error, outcome.traceback)
     else:
-        folder = spec.seed_dir(seed)
+        folder = spec.folder(task)
         if outcome.files is not None:
             _write_files(folder, outcome.files)
         (folder / "error.txt").unlink(missing_ok=True)
-        result.summaries[seed] = outcome.summary
-        row = summary_row(seed, outcome.summary, spec.command(seed))
+        result.summaries[task] = outcome.summary
+        row = summary_row(spec, task, outcome.summary)
     return {**row, "peak_rss_mib": outcome.peak_rss_mib, "worker": worker}
 
 
@@ -211,14 +163,14 @@ class _Loop:
 
     def __init__(self, spec: SweepSpec, executor: SweepExecutor, episode_fn: EpisodeFn, result: SweepResult):
         self.spec, self.executor, self.episode_fn, self.result = spec, executor, episode_fn, result
-        self.running: dict[Future, tuple[int, float]] = {}
-        self.rows: dict[int, dict] = {}
+        self.running: dict[Future, tuple[Task, float]] = {}
+        self.rows: dict[Task, dict] = {}
         self.failed = 0
 
-    def submit(self, seed: int) -> None:
-        future = self.executor.submit(self.episode_fn, self.spec.job(seed, self.executor.ships_files))
+    def submit(self, task: Task) -> None:
+        future = self.executor.submit(self.episode_fn, self.spec.job(task, self.executor.ships_files))
         limit_s = self.spec.timeout_s if self.spec.timeout_s is not None else math.inf
-        self.running[future] = (seed, time.monotonic() + limit_s)
+        self.running[future] = (task, time.monotonic() + limit_s)
 
     def wait(self) -> None:
         """Wait for a job to end (or the next deadline, or the next progress tick); record it."""
@@ -226,27 +178,27 @@ class _Loop:
         timeout_s = max(0.0, min(POLL_S, next_deadline - time.monotonic()))
         done, _ = wait(list(self.running), timeout=timeout_s, return_when=FIRST_COMPLETED)
         for future in done:
-            seed, _ = self.running[future]
-            self._finish(seed, _record(self.spec, self.result, seed, future))
+            task, _ = self.running[future]
+            self._finish(task, _record(self.spec, self.result, task, future))
             del self.running[future]
 
     def kill_overdue(self) -> None:
         now = time.monotonic()
-        for future, (seed, deadline) in list(self.running.items()):
+        for future, (task, deadline) in list(self.running.items()):
             if now >= deadline and not future.done():
                 self.executor.kill(future)
                 error = f"episode exceeded its timeout of {self.spec.timeout_s:g} s; worker killed"
-                self._finish(seed, _record_failure(self.spec, seed, "timeout", error, None))
+                self._finish(task, _record_failure(self.spec, task, "timeout", error, None))
                 del self.running[future]
 
-    def kill_all(self) -> list[int]:
-        """Kill every job in flight; returns their seeds."""
+    def kill_all(self) -> list[Task]:
+        """Kill every job in flight; returns their tasks."""
         for future in self.running:
             self.executor.kill(future)
-        return [seed for seed, _ in self.running.values()]
+        return [task for task, _ in self.running.values()]
 
-    def _finish(self, seed: int, row: dict) -> None:
-        self.rows[seed] = row
+    def _finish(self, task: Task, row: dict) -> None:
+        self.rows[task] = row
         self.failed += row["status"] in ("failed", "timeout")
 
 
@@ -256,7 +208,7 @@ def run_sweep(
     episode_fn: EpisodeFn,
     on_progress: Callable[[SweepCounts], None] | None = None,
 ) -> SweepResult:
-    """Run every seed of ``spec`` on ``executor`` (started and closed here).
+    """Run every episode (cell and seed) of ``spec`` on ``executor`` (started and closed here).
 
     Args:
         spec: the sweep.
@@ -265,19 +217,19 @@ def run_sweep(
         on_progress: called whenever the counts may have changed (and a few times a second).
 
     Returns:
-        The rows and summaries of every seed that finished, failed or was resumed; on Ctrl-C the
-        seeds left are in ``not_run`` and ``interrupted`` is True (nothing is raised).
+        The rows and summaries of every episode that finished, failed or was resumed; on Ctrl-C
+        the seeds left are in ``not_run`` and ``interrupted`` is True (nothing is raised).
     """
     t0 = time.monotonic()
     spec.out_dir.mkdir(parents=True, exist_ok=True)
     result = SweepResult()
-    resumed: dict[int, dict] = {}
-    for seed in spec.seeds:
-        summary = load_resumable(spec, seed) if spec.resume else None
+    resumed: dict[Task, dict] = {}
+    for task in spec.tasks():
+        summary = load_resumable(spec, task) if spec.resume else None
         if summary is not None:
-            result.summaries[seed] = summary
-            resumed[seed] = {**summary_row(seed, summary, spec.command(seed)), "resumed": True}
-    pending = deque(s for s in spec.seeds if s not in resumed)
+            result.summaries[task] = summary
+            resumed[task] = {**summary_row(spec, task, summary), "resumed": True}
+    pending = deque(t for t in spec.tasks() if t not in resumed)
     total = len(pending)
     loop = _Loop(spec, executor, episode_fn, result)
 
@@ -301,17 +253,41 @@ def run_sweep(
                 result.not_run = sorted(loop.kill_all() + list(pending))
     report()
     rows = {**resumed, **loop.rows}
-    result.rows = [rows[s] for s in spec.seeds if s in rows]
+    result.rows = [rows[t] for t in sorted(rows)]
     result.wall_s = time.monotonic() - t0
     return result
 
 
+def _aggregates(rows: list[dict], summaries: dict[Task, dict]) -> tuple[dict, dict]:
+    """:func:`aggregate` and :func:`column_stats` of some rows."""
+    found = [summaries[Task(r["cell"], r["seed"])] for r in rows if Task(r["cell"], r["seed"]) in summaries]
+    agg = aggregate(rows, found)
+    numeric = [c for c in csv_columns(agg["kpi"]) if c not in ("cell", "seed", "status", "error", "command")]
+    return agg, column_stats(rows, numeric)
+
+
 def sweep_document(spec: SweepSpec, result: SweepResult, executor: dict, command: str) -> dict:
-    """The content of ``sweep.json``: what was swept, one row per seed, then the aggregates."""
+    """The content of ``sweep.json``: what was swept, one row per episode, the aggregates, then per cell.
+
+    ``cells`` has one entry per cell of the grid (one for a sweep without a grid): its ``overrides``,
+    ``folder``, ``seeds``, and the ``aggregate`` and ``column_stats`` of its episodes alone.
+    """
     ran = [r for r in result.rows if not r.get("resumed")]
-    summaries = [result.summaries[r["seed"]] for r in result.rows if r["seed"] in result.summaries]
-    agg = aggregate(result.rows, summaries)
-    numeric = [c for c in csv_columns(agg["kpi"]) if c not in ("seed", "status", "error", "command")]
+    agg, stats = _aggregates(result.rows, result.summaries)
+    cells = []
+    for cell in spec.all_cells():
+        cell_agg, cell_stats = _aggregates([r for r in result.rows if r["cell"] == cell.index], result.summaries)
+        cells.append(
+            {
+                "index": cell.index,
+                "overrides": cell.overrides,
+                "folder": cell.folder,
+                "seeds": list(spec.seeds),
+                "aggregate": cell_agg,
+                "column_stats": cell_stats,
+            }
+        )
+    not_run = [t.seed for t in result.not_run] if not spec.cells else [spec.relative_folder(t) for t in result.not_run]
     return {
         "sweep": {
             "command": command,
@@ -321,19 +297,17 @@ def sweep_document(spec: SweepSpec, result: SweepResult, executor: dict, command
             "strategy": spec.strategy,
             "timeout_s": spec.timeout_s,
             "config": spec.config,
+            "overrides": spec.overrides,
+            "grid": {key: list(values) for key, values in spec.grid},
             "executor": executor,
             "resumed": len(result.rows) - len(ran),
             "interrupted": result.interrupted,
-            "not_run": result.not_run,
+            "not_run": not_run,
             "wall_s": result.wall_s,
             "episodes_per_min": 60.0 * len(ran) / result.wall_s if ran and result.wall_s > 0 else None,
         },
         "rows": result.rows,
         "aggregate": agg,
-        "column_stats": column_stats(result.rows, numeric),
+        "column_stats": stats,
+        "cells": cells,
     }
-
-
-def seeds_range(start_seed: int, count: int) -> Sequence[int]:
-    """Seeds ``start_seed`` ... ``start_seed + count - 1``."""
-    return tuple(range(start_seed, start_seed + count))

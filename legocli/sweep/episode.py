@@ -24,4 +24,4 @@ def run_seed(job: SeedJob, out_dir: Path) -> dict:
     cfg = config_from_dict(job.config)
     map_path = Path(job.map_path) if job.map_path is not None else None
     inputs = load_inputs(cfg, job.seed, map_path)
-    return run_episode(cfg, inputs, out_dir, job.command)
+    return run_episode(cfg, inputs, out_dir, job.command, job.overrides, job.cell)

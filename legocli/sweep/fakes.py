@@ -1,8 +1,9 @@
 """A fake episode for testing and benchmarking the sweep machinery without a simulator.
 
 :func:`fake_episode` returns a summary shaped like ``summary.json`` whose numbers follow from the
-seed alone, and can be told to raise, hang or kill its process for chosen seeds. Bind those
-choices with :func:`functools.partial`; the result pickles, so it runs under every executor.
+seed (and ``base.lyapunov_kp``, so grid cells differ), and can be told to raise, hang or kill its
+process for chosen seeds. Bind those choices with :func:`functools.partial`; the result pickles, so
+it runs under every executor.
 """
 
 from __future__ import annotations
@@ -21,7 +22,11 @@ AREAS = (1, 2, 3, 4)
 
 
 def fake_summary(job: SeedJob) -> dict:
-    """A deterministic summary for ``job.seed``: one brick per area, some misclassified or missed."""
+    """A deterministic summary for ``job.seed``: one brick per area, some misclassified or missed.
+
+    The mission time also grows with the config's ``base.lyapunov_kp``, so the cells of a grid over
+    it differ.
+    """
     rng = np.random.default_rng(job.seed)
     bricks = []
     for area in AREAS:
@@ -40,7 +45,8 @@ def fake_summary(job: SeedJob) -> dict:
             )
         bricks.append(row)
     errors = [b["localization_error_m"] for b in bricks if b["localization_error_m"] is not None]
-    mission_time_s = float(30.0 + 5.0 * rng.random())
+    kp = job.config.get("base", {}).get("lyapunov_kp", 10.0)
+    mission_time_s = float(30.0 + 5.0 * rng.random() + 0.5 * (kp - 10.0))
     wall_time_s = 0.01
     reported = sum(b["estimated_class"] is not None for b in bricks)
     return {
@@ -49,6 +55,7 @@ def fake_summary(job: SeedJob) -> dict:
         "seed": job.seed,
         "map": job.map_label,
         "config": job.config,
+        "overrides": dict(job.overrides),
         "completed": reported == len(bricks),
         "failures": [] if reported == len(bricks) else ["a brick was not found"],
         "mission_time_s": mission_time_s,
@@ -64,6 +71,7 @@ def fake_summary(job: SeedJob) -> dict:
             "KPI-1-2_localization_error_max_m": float(np.max(errors)) if errors else None,
             "KPI-1-3_classification_error_rate": sum(not b["correct_class"] for b in bricks) / len(bricks),
         },
+        **({"cell": dict(job.cell)} if job.cell is not None else {}),
     }
 
 

@@ -16,8 +16,8 @@ import sys
 import tempfile
 import time
 import traceback
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 EpisodeFn = Callable[["SeedJob", Path], dict]
@@ -39,6 +39,9 @@ class SeedJob:
         out_dir: the seed's folder when the worker shares our file system; None to write into a
             temporary folder and ship the files back in :attr:`Outcome.files`.
         command: the ``legocli run ...`` command that reproduces this seed on its own.
+        overrides: ``{key: value}`` of the sweep's --config / --set and its grid cell (``config``
+            has them applied), recorded in the summary.
+        cell: the grid cell, ``{"index", "overrides"}``, recorded in the summary; None without a grid.
     """
 
     seed: int
@@ -48,6 +51,8 @@ class SeedJob:
     map_label: str
     out_dir: str | None
     command: str
+    overrides: dict = field(default_factory=dict)
+    cell: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -84,8 +89,13 @@ def run_command(
     map_path: str | None = None,
     strategy: str | None = None,
     faults: str | None = None,
+    sets: Sequence[str] = (),
 ) -> str:
-    """The ``legocli run`` command line that reproduces one seed of a sweep (shell-quoted)."""
+    """The ``legocli run`` command line that reproduces one seed of a sweep (shell-quoted).
+
+    Args:
+        sets: ``KEY=VALUE`` of every config value the sweep's files, ``--set`` and grid cell gave.
+    """
     parts = ["legocli", "run", "--assignment", str(assignment), "--seed", str(seed)]
     if map_path is not None:
         parts += ["--map", map_path]
@@ -93,6 +103,8 @@ def run_command(
         parts += ["--strategy", strategy]
     if faults is not None:
         parts += ["--faults", faults]
+    for text in sets:
+        parts += ["--set", text]
     parts += ["--out", str(out_dir)]
     return shlex.join(parts)
 

@@ -143,7 +143,7 @@ def _verify(trace, out, status) -> None:
     cfg = rerun_config(trace)
     inputs = RunInputs(trace.map_spec(), trace.metadata["map_path"], trace.world(), trace.seed)
     with tempfile.TemporaryDirectory(prefix="legocli-verify-") as tmp, status.status("re-simulating…"):
-        summary = run_episode(cfg, inputs, Path(tmp), trace.metadata["command"])
+        summary = run_episode(cfg, inputs, Path(tmp), trace.metadata["command"], trace.overrides, trace.cell)
     report = compare(trace, summary)
     if report.matched:
         what = "every event" + (" and the final summary" if report.summary_compared else "")

@@ -91,6 +91,16 @@ class Trace:
         return json.loads(self.metadata["config"])
 
     @property
+    def overrides(self) -> dict[str, Any]:
+        """``{key: value}`` the run's config files and ``--set`` gave ({} for older traces, which lack it)."""
+        return json.loads(self.metadata.get("overrides", "{}"))
+
+    @property
+    def cell(self) -> dict[str, Any] | None:
+        """The sweep cell of the run (``{"index", "overrides"}``), or None when it was not a grid sweep's."""
+        return json.loads(self.metadata["cell"]) if "cell" in self.metadata else None
+
+    @property
     def map_text(self) -> str:
         """Content of the map file the run used."""
         return self.attachments["map.txt"].decode("utf-8")
@@ -225,6 +235,8 @@ def _check_inputs(trace: Trace) -> None:
         int(trace.metadata["assignment"])
         if not isinstance(trace.config, dict):
             raise ValueError("the config is not a JSON object")
+        if not isinstance(trace.overrides, dict) or not isinstance(trace.cell, dict | None):
+            raise ValueError("the recorded overrides are not a JSON object")
         for name in REQUIRED_ATTACHMENTS:
             trace.attachments[name].decode("utf-8")
     except (ValueError, UnicodeDecodeError) as exc:

@@ -114,6 +114,8 @@ class Recorder:
         capture: ``capture(scene) -> KinematicState``, used by :meth:`on_control_step`, e.g.
             ``legocli.sim.playback.StateCapture(scene)``; not needed when calling :meth:`on_state`.
         urdf_path: the robot's URDF, whose joints give the links' ``/tf`` transforms.
+        overrides: ``{key: value}`` the config files and ``--set`` gave (recorded as metadata).
+        cell: the sweep cell of the run (``{"index", "overrides"}``), or None (recorded when given).
 
     ``cfg.trace`` (a positive rate, a known image format) was checked when the config was built.
     """
@@ -131,6 +133,8 @@ class Recorder:
         world: WorldSpec,
         capture: Callable[[Any], KinematicState] | None = None,
         urdf_path: str | Path = ROBOT_URDF,
+        overrides: Mapping[str, Any] | None = None,
+        cell: Mapping[str, Any] | None = None,
     ) -> None:
         self.cfg = cfg
         self._capture = capture
@@ -150,7 +154,10 @@ class Recorder:
             "command": command,
             "map_path": map_path,
             "config": cfg.to_json(),
+            "overrides": dict(overrides or {}),
         }
+        if cell is not None:
+            metadata["cell"] = dict(cell)
         attachments = {"map.txt": map_text.encode("utf-8"), "world.json": world_to_json(world).encode("utf-8")}
         self.writer = TraceWriter(path, metadata, attachments)
         self._write_map(map_spec, world)
