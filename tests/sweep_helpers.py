@@ -17,3 +17,13 @@ def fake_spec(out_dir: Path, seeds=(0, 1, 2), timeout_s: float | None = 20.0, re
         timeout_s=timeout_s,
         resume=resume,
     )
+
+
+def grid_spec(out_dir: Path, seeds=(0, 1, 2), key: str = "base.lyapunov_kp", values=(5.0, 10.0)):
+    """A sweep of the fake episode over a one-key grid (each value a cell), writing into ``out_dir``."""
+    from legocli.sweep.spec import make_cells
+
+    config = Config().to_dict()
+    grid = ((key, tuple(values)),)
+    spec = fake_spec(out_dir, seeds=seeds)
+    return SweepSpec(**{**spec.__dict__, "config": config, "grid": grid, "cells": make_cells(config, grid)})

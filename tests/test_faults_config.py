@@ -77,8 +77,9 @@ def captured(monkeypatch):
     def load_inputs(cfg, seed, map_path=None, world_path=None):
         return SimpleNamespace(seed=seed, map_path="maps/assignment3.txt")
 
-    def run_episode(cfg, inputs, out_dir, command):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         seen["cfg"] = cfg
+        seen["overrides"] = overrides
         return {"completed": True}
 
     monkeypatch.setattr(runner, "load_inputs", load_inputs)

@@ -61,7 +61,7 @@ def sandbox(tmp_path, monkeypatch):
     monkeypatch.setattr(legocli.config, "REPO_ROOT", tmp_path)
     monkeypatch.setattr(worldgen, "generate_world", lambda assignment, *args: _world(assignment))
 
-    def run_episode(cfg, inputs, out_dir, command):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         summary = fake_summary(SeedJob(inputs.seed, cfg.mission.assignment, {}, None, inputs.map_path, None, command))
         summary.update(config=cfg.to_dict(), map=inputs.map_path, assignment=cfg.mission.assignment)
         Path(out_dir).mkdir(parents=True, exist_ok=True)

@@ -154,7 +154,7 @@ def stub_run(monkeypatch):
     def load_inputs(cfg, seed, map_path=None, world_path=None):
         return SimpleNamespace(seed=seed, map_path=MAP)
 
-    def run_episode(cfg, inputs, out_dir, command):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         calls.append(out_dir)
         _write_run(Path(out_dir), RunIdentity(cfg.mission.assignment, inputs.seed, MAP, cfg.to_dict()))
         return {"completed": True}

@@ -14,6 +14,7 @@ from legocli.sweep.aggregate import (
     per_class_accuracy,
     percentile,
     route_vs_oracle,
+    t_quantile_95,
     wilson_interval,
 )
 
@@ -58,8 +59,27 @@ def test_percentile_interpolates_linearly():
 
 def test_describe_skips_none_and_reports_empty():
     d = describe([4.0, None, 1.0, 2.0, 3.0])
-    assert d == {"n": 4, "mean": 2.5, "median": 2.5, "p95": pytest.approx(3.85), "min": 1.0, "max": 4.0}
-    assert describe([None]) == {"n": 0, "mean": None, "median": None, "p95": None, "min": None, "max": None}
+    # The mean's 95 % t interval: 2.5 +- t(0.975, 3) * s / sqrt(4), t = 3.182446, s = 1.290994.
+    ci = [pytest.approx(2.5 - 2.054260, abs=1e-5), pytest.approx(2.5 + 2.054260, abs=1e-5)]
+    assert d == {"n": 4, "mean": 2.5, "ci95": ci, "median": 2.5, "p95": pytest.approx(3.85), "min": 1.0, "max": 4.0}
+    empty = {"n": 0, "mean": None, "ci95": None, "median": None, "p95": None, "min": None, "max": None}
+    assert describe([None]) == empty
+    assert describe([3.0])["ci95"] is None  # one value: no spread to tell
+
+
+@pytest.mark.parametrize(
+    "df, t",
+    # Student's t, 0.975 quantile (any table, e.g. NIST/SEMATECH e-Handbook 1.3.6.7.2).
+    [(1, 12.706), (2, 4.303), (3, 3.182), (4, 2.776), (5, 2.571), (9, 2.262), (10, 2.228), (30, 2.042), (100, 1.984)],
+)
+def test_t_quantile_matches_the_tables(df, t):
+    assert t_quantile_95(df) == pytest.approx(t, abs=6e-4)
+
+
+def test_t_quantile_is_continuous_where_it_switches_to_the_expansion():
+    assert t_quantile_95(100) == pytest.approx(1.983972, abs=1e-5)
+    assert t_quantile_95(101) == pytest.approx(1.983731, abs=1e-5)
+    assert t_quantile_95(10**6) == pytest.approx(1.959966, abs=1e-5)
 
 
 def _brick(true_class, estimated_class, error_m=0.005):

@@ -30,8 +30,9 @@ def test_sweep_writes_every_file_and_table(tmp_path):
         catch_exceptions=False,
     )
     assert result.exit_code == 0, result.output
-    for name in ("sweep.json", "sweep.csv", "sweep.md"):
+    for name in ("sweep.json", "sweep.csv", "sweep_stats.csv", "sweep.md"):
         assert (out / name).exists()
+    assert not (out / "sweep.png").exists()  # a plot against the grid: there is none
     for seed in range(3):
         assert (out / f"seed-{seed}" / "summary.json").exists()
     doc = json.loads((out / "sweep.json").read_text())
@@ -39,8 +40,19 @@ def test_sweep_writes_every_file_and_table(tmp_path):
     assert doc["sweep"]["executor"]["name"] == "local"
     assert doc["sweep"]["command"].startswith("legocli sweep")
     lines = (out / "sweep.csv").read_text().splitlines()
-    assert lines[0].startswith("seed,status,success") and len(lines) == 1 + 3 + 3
-    assert [line.split(",")[0] for line in lines[4:]] == ["mean", "median", "p95"]
+    assert lines[0].startswith("seed,status,success") and len(lines) == 1 + 3  # episodes only
+    assert [line.split(",")[0] for line in lines[1:]] == ["0", "1", "2"]
+    stats = (out / "sweep_stats.csv").read_text().splitlines()
+    assert stats[0].startswith("statistic,success,") and [line.split(",")[0] for line in stats[1:]] == [
+        "n",
+        "mean",
+        "ci95_low",
+        "ci95_high",
+        "median",
+        "p95",
+        "min",
+        "max",
+    ]
     md = (out / "sweep.md").read_text()
     assert "## Aggregates" in md and "success rate" in md and "confusion matrix" in md
     for text in ("success rate", "KPI-1-1 mission time", "localization error", "route length / oracle"):
@@ -125,7 +137,16 @@ def test_sweep_is_listed_and_its_module_imports_only_click():
                 "__future__",
                 "click",
                 "dataclasses",
+                "legocli",  # legocli.cli_config: click options only (checked below)
                 "importlib",
                 "sys",
                 "pathlib",
             }
+            assert module.split(".")[0] != "legocli" or module == "legocli.cli_config", module
+    options = Path(__file__).resolve().parent.parent / "legocli" / "cli_config.py"
+    imported = {
+        (n.module if isinstance(n, ast.ImportFrom) else n.names[0].name).split(".")[0]
+        for n in ast.walk(ast.parse(options.read_text()))
+        if isinstance(n, (ast.Import, ast.ImportFrom))
+    }
+    assert imported == {"__future__", "pathlib", "click"}

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("distributed", reason="the dask extra is not installed: pip install 'legocli[dask]'")
 
-from sweep_helpers import fake_spec  # noqa: E402
+from sweep_helpers import fake_spec, grid_spec  # noqa: E402
 
 from legocli.sweep.aggregate import deterministic_part  # noqa: E402
 from legocli.sweep.core import run_sweep, sweep_document  # noqa: E402
@@ -37,3 +37,13 @@ def test_dask_reports_crash_and_hang_and_keeps_the_rest(tmp_path):
     assert status[1] == "timeout" and status[2] == "failed"
     assert {status[0], status[3]} <= {"ok", "incomplete"}
     assert agg["episodes"]["ran"] == 4
+
+
+def test_dask_runs_a_grid_as_the_local_pool_does(tmp_path):
+    local_spec, dask_spec = grid_spec(tmp_path / "local", seeds=(0, 1)), grid_spec(tmp_path / "dask", seeds=(0, 1))
+    local = run_sweep(local_spec, LocalExecutor(2), fake_episode)
+    remote = run_sweep(dask_spec, make_executor("dask", 2), fake_episode)
+    cells = [sweep_document(s, r, {}, "test")["cells"] for s, r in ((local_spec, local), (dask_spec, remote))]
+    local_cells, remote_cells = ([deterministic_part(c["aggregate"]) for c in doc] for doc in cells)
+    assert local_cells == remote_cells and len(local_cells) == 2
+    assert (tmp_path / "dask" / "cell-1" / "seed-1" / "summary.json").exists()

@@ -11,6 +11,7 @@ from legocli.sweep.core import run_sweep, sweep_document
 from legocli.sweep.executors import LocalExecutor, make_executor
 from legocli.sweep.fakes import failing_episode, fake_episode, fake_summary
 from legocli.sweep.job import SeedJob, execute_job
+from legocli.sweep.spec import Task
 
 
 def test_results_match_the_episode_function(tmp_path):
@@ -18,8 +19,8 @@ def test_results_match_the_episode_function(tmp_path):
     result = run_sweep(spec, LocalExecutor(2), fake_episode)
     assert [r["seed"] for r in result.rows] == [0, 1, 2]
     for seed in spec.seeds:
-        expected = fake_summary(spec.job(seed, ship_files=False))
-        assert result.summaries[seed] == expected
+        expected = fake_summary(spec.job(Task(0, seed), ship_files=False))
+        assert result.summaries[Task(0, seed)] == expected
         assert json.loads((tmp_path / f"seed-{seed}" / "summary.json").read_text()) == expected
         assert (tmp_path / f"seed-{seed}" / "OUTPUT.txt").exists()
     row = result.rows[1]
@@ -44,7 +45,7 @@ def test_crash_hang_and_raise_are_reported_and_the_rest_kept(tmp_path):
         assert rows[seed]["command"] in text
     assert "Traceback" in (tmp_path / "seed-1" / "error.txt").read_text()
     for seed in (0, 3, 5):
-        assert result.summaries[seed] == fake_summary(spec.job(seed, False))
+        assert result.summaries[Task(0, seed)] == fake_summary(spec.job(Task(0, seed), False))
     agg = sweep_document(spec, result, {}, "test")["aggregate"]
     assert agg["episodes"]["failed"] == 2 and agg["episodes"]["timeout"] == 1
     assert agg["success"]["n"] == 6
@@ -89,7 +90,7 @@ def test_ctrl_c_stops_and_keeps_what_finished(tmp_path):
     result = run_sweep(spec, LocalExecutor(2), fn, interrupt_after_first)
     assert result.interrupted
     assert [r["seed"] for r in result.rows] == [0]
-    assert result.not_run == [1, 2, 3, 4]
+    assert [t.seed for t in result.not_run] == [1, 2, 3, 4]
     assert (tmp_path / "seed-0" / "summary.json").exists()
 
 

@@ -5,7 +5,7 @@ import importlib.util
 import os
 
 import pytest
-from sweep_helpers import fake_spec
+from sweep_helpers import fake_spec, grid_spec
 
 from legocli.sweep.aggregate import deterministic_part
 from legocli.sweep.core import run_sweep, sweep_document
@@ -42,3 +42,13 @@ def test_ray_reports_crash_and_hang_and_keeps_the_rest(tmp_path):
     assert status[1] == "timeout" and status[2] == "failed"
     assert {status[0], status[3]} <= {"ok", "incomplete"}
     assert agg["episodes"]["ran"] == 4
+
+
+def test_ray_runs_a_grid_as_the_local_pool_does(tmp_path):
+    local_spec, ray_spec = grid_spec(tmp_path / "local", seeds=(0, 1)), grid_spec(tmp_path / "ray", seeds=(0, 1))
+    local = run_sweep(local_spec, LocalExecutor(2), fake_episode)
+    remote = run_sweep(ray_spec, make_executor("ray", 2), fake_episode)
+    cells = [sweep_document(s, r, {}, "test")["cells"] for s, r in ((local_spec, local), (ray_spec, remote))]
+    local_cells, remote_cells = ([deterministic_part(c["aggregate"]) for c in doc] for doc in cells)
+    assert local_cells == remote_cells and len(local_cells) == 2
+    assert (tmp_path / "ray" / "cell-1" / "seed-1" / "summary.json").exists()

@@ -29,7 +29,7 @@ def _run(out_dir, executor):
     result = run_sweep(spec, executor, run_seed)
     assert [r["status"] for r in result.rows] == ["ok", "ok"], [r["error"] for r in result.rows]
     doc = sweep_document(spec, result, executor.describe(), "test")
-    summaries = {s: {k: v for k, v in result.summaries[s].items() if k not in MACHINE_FIELDS} for s in SEEDS}
+    summaries = {s: {k: v for k, v in result.summaries[(0, s)].items() if k not in MACHINE_FIELDS} for s in SEEDS}
     return deterministic_part(doc["aggregate"]), summaries
 
 

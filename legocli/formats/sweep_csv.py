@@ -58,7 +58,7 @@ def sweep_csv(doc: dict) -> str:
     writer = csv.DictWriter(out, fieldnames=fields, lineterminator="\n", extrasaction="ignore")
     writer.writeheader()
     for r in doc["rows"]:
-        values = dict(zip(cells, [r.get("cell", 0), *cell_values(doc, r.get("cell", 0))], strict=True))
+        values = dict(zip(cells, [r.get("cell", 0), *cell_values(doc, r.get("cell", 0))], strict=True)) if cells else {}
         writer.writerow({**{k: r.get(k) for k in fields}, **r.get("kpi", {}), **values})
     return out.getvalue()
 

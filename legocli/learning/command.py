@@ -11,6 +11,8 @@ from pathlib import Path
 
 import click
 
+from legocli.cli_config import config_options
+
 
 def _default_out(name: str) -> Path:
     from legocli.config import REPO_ROOT
@@ -99,6 +101,7 @@ def _confusion_table(title: str, confusion) -> object:
     help="Output folder (dataset/, brick_cnn.pt, training.json, confusion.png). Default: outputs/classifier/.",
 )
 @click.option("--install", is_flag=True, help="Also copy the weights over the shipped ones (package data).")
+@config_options
 def train_classifier_command(**options) -> None:
     """Render a crop dataset in the simulator, train the brick CNN on it, report validation accuracy.
 
@@ -106,7 +109,8 @@ def train_classifier_command(**options) -> None:
     camera noise; each brick gives a top crop (upper camera) and a side crop (lower camera). The
     dataset is kept in OUT/dataset/ and reused when the seed, scene counts and randomisation are
     the same. Validation uses held-out scenes (their own seed). Prints a per-class accuracy table
-    and the confusion matrix, and writes them to training.json and confusion.png.
+    and the confusion matrix, and writes them to training.json and confusion.png. --config and
+    --set change how the scenes are rendered (cameras, world, physics, vision threshold).
     """
     _run_reporting_errors(_train, **options)
 
@@ -122,20 +126,25 @@ def _train(
     threads: int,
     out_dir: Path | None,
     install: bool,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
 ) -> None:
     import shutil
     import time
 
     from rich.console import Console
 
+    from legocli.config import Config
+    from legocli.config.overrides import load_config
     from legocli.learning.metrics import per_class_accuracy
     from legocli.learning.train import TrainSettings, train
     from legocli.learning.workflow import DataPlan, prepare_dataset, write_training_outputs
     from legocli.perception.classification.cnn import DEFAULT_WEIGHTS
 
+    cfg, _ = load_config(Config(), config_files, sets)
     out_dir = out_dir or _default_out("classifier")
     err, out = Console(stderr=True), Console()
-    plan = DataPlan(seed, train_scenes, val_scenes)
+    plan = DataPlan(seed, train_scenes, val_scenes, config=None if cfg == Config() else cfg.to_dict())
     settings = TrainSettings(seed=seed, epochs=epochs, batch_size=batch_size, threads=threads)
     start = time.perf_counter()
     with _progress(err) as bar:
@@ -200,28 +209,45 @@ def _train(
     default=None,
     help="Output folder (evaluation.json, confusion_<method>.png). Default: outputs/classifier-eval/.",
 )
+@config_options
 def evaluate_classifier_command(**options) -> None:
     """Accuracy per class of the geometric, CNN and fused classifiers on assignment 3 worlds.
 
     Each seed's world is generated as `legocli run -a 3` would, every area is looked at from a
     stop pose with a stop error and a noisy pose estimate, bricks are detected in the upper camera
     and each is classified by geometry, by the CNN (top and side crops) and by both fused. The
-    worlds are never part of the training data (other seeds, another sampler stream).
+    worlds are never part of the training data (other seeds, another sampler stream). --weights
+    sets vision.cnn_weights; --config and --set change the worlds, cameras and vision settings.
     """
     _run_reporting_errors(_evaluate, **options)
 
 
 def _evaluate(
-    *, count: int, start_seed: int, weights: Path | None, map_path: Path | None, workers: int, out_dir: Path | None
+    *,
+    count: int,
+    start_seed: int,
+    weights: Path | None,
+    map_path: Path | None,
+    workers: int,
+    out_dir: Path | None,
+    config_files: tuple[Path, ...],
+    sets: tuple[str, ...],
 ) -> None:
+    import dataclasses
     import json
 
     from rich.console import Console
 
+    from legocli.config import Config
+    from legocli.config.overrides import load_config
     from legocli.learning.evaluate import METHODS, evaluate
     from legocli.learning.metrics import per_class_accuracy, write_confusion_png
     from legocli.perception.classification.cnn import CnnClassifier
 
+    base = Config()
+    base = base.replace(vision=dataclasses.replace(base.vision, cnn_weights=str(weights) if weights else None))
+    cfg, overrides = load_config(base, config_files, sets)
+    weights = cfg.vision.cnn_weights
     out_dir = out_dir or _default_out("classifier-eval")
     CnnClassifier.load(weights)  # a missing or damaged file is reported before any work
     if map_path is not None and not map_path.is_file():
@@ -234,10 +260,11 @@ def _evaluate(
         task = bar.add_task("evaluating", total=count, note="seeds")
         evaluation = evaluate(
             seeds,
-            None if weights is None else str(weights),
+            weights,
             None if map_path is None else str(map_path),
             workers,
             lambda _seed: bar.advance(task),
+            cfg,
         )
     confusions = {m: evaluation.confusion(m) for m in METHODS}
     samples = confusions["fused"].sum(axis=1)
@@ -247,7 +274,7 @@ def _evaluate(
         samples,
     )
     out.print(table)
-    report = evaluation.to_dict()
+    report = {**evaluation.to_dict(), "config": cfg.to_dict(), "overrides": overrides}
     for pose, _ in sorted(report["methods"]["fused"]["by_pose"].items()):
         parts = [f"{m} {_fmt(report['methods'][m]['by_pose'][pose]['accuracy'])}" for m in METHODS]
         out.print(f"{pose}: " + " · ".join(parts))

@@ -199,8 +199,8 @@ def generate_scene(split_seed: int, scene: int, params: DatasetParams, cfg: Conf
     )
 
 
-def _generate_chunk(split_seed: int, scenes: list[int], params: DatasetParams) -> Split:
-    return Split.concatenate([generate_scene(split_seed, k, params) for k in scenes])
+def _generate_chunk(split_seed: int, scenes: list[int], params: DatasetParams, cfg: Config | None) -> Split:
+    return Split.concatenate([generate_scene(split_seed, k, params, cfg) for k in scenes])
 
 
 def generate_split(
@@ -209,6 +209,7 @@ def generate_split(
     params: DatasetParams,
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
+    cfg: Config | None = None,
 ) -> Split:
     """The crops of scenes ``0 .. n_scenes - 1`` of a split, in scene order.
 
@@ -218,18 +219,19 @@ def generate_split(
         params: randomisation settings.
         workers: processes rendering in parallel (1: in this process); the data do not depend on it.
         progress: called with the number of scenes just finished.
+        cfg: physics, world and camera settings (default: ``Config()``).
     """
     chunk = 10
     chunks = [list(range(i, min(i + chunk, n_scenes))) for i in range(0, n_scenes, chunk)]
     parts: list[Split] = []
     if workers <= 1:
         for scenes in chunks:
-            parts.append(_generate_chunk(split_seed, scenes, params))
+            parts.append(_generate_chunk(split_seed, scenes, params, cfg))
             if progress:
                 progress(len(scenes))
         return Split.concatenate(parts)
     with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(_generate_chunk, split_seed, scenes, params) for scenes in chunks]
+        futures = [pool.submit(_generate_chunk, split_seed, scenes, params, cfg) for scenes in chunks]
         for future, scenes in zip(futures, chunks, strict=True):
             parts.append(future.result())
             if progress:
@@ -259,13 +261,16 @@ def load_split(path: Path) -> Split:
     return split
 
 
-def save_dataset(folder: Path, splits: dict[str, tuple[int, int, Split]], params: DatasetParams) -> None:
+def save_dataset(
+    folder: Path, splits: dict[str, tuple[int, int, Split]], params: DatasetParams, config: dict | None = None
+) -> None:
     """Write a dataset folder.
 
     Args:
         folder: created if needed.
         splits: name -> ``(seed, scenes, split)``.
         params: the randomisation it was made with.
+        config: ``Config.to_dict()`` it was rendered with, when not the defaults (recorded as ``config``).
     """
     folder.mkdir(parents=True, exist_ok=True)
     for name, (_, _, split) in splits.items():
@@ -279,6 +284,8 @@ def save_dataset(folder: Path, splits: dict[str, tuple[int, int, Split]], params
         "params": dataclasses.asdict(params),
         "splits": {name: {"seed": s, "scenes": n, "crops": len(sp)} for name, (s, n, sp) in splits.items()},
     }
+    if config is not None:
+        meta["config"] = config
     (folder / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
 
 

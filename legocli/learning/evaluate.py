@@ -77,9 +77,10 @@ def _one_thread() -> None:
     torch.set_num_threads(1)
 
 
-def _config(weights: str | None) -> Config:
-    """The configuration of the evaluated looks: assignment 3, classifier ``fused``, these weights."""
-    cfg = Config()
+def _config(weights: str | None, cfg: Config | None = None) -> Config:
+    """The configuration of the evaluated looks: ``cfg`` (default: the defaults) with assignment 3,
+    classifier ``fused`` and these weights."""
+    cfg = cfg or Config()
     return cfg.replace(
         mission=dataclasses.replace(cfg.mission, assignment=3),
         vision=dataclasses.replace(cfg.vision, classifier="fused", cnn_weights=weights),
@@ -106,13 +107,16 @@ def _match(centres_xy: list[tuple[float, float]], truth_xy: list[tuple[float, fl
     return out
 
 
-def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = None) -> list[BrickOutcome]:
+def evaluate_seed(
+    seed: int, weights: str | None = None, map_path: str | None = None, cfg: Config | None = None
+) -> list[BrickOutcome]:
     """Outcomes of every brick of one seed's assignment 3 world (see the module docstring).
 
     Args:
         seed: world seed.
         weights: CNN weights file (None: the shipped ones).
         map_path: map file (None: ``maps/assignment3.txt``).
+        cfg: world, camera, vision and pose-noise settings (None: the defaults); its assignment is 3.
     """
     from legocli.formats.mapfile import parse_map
     from legocli.mission.seeds import child_rng
@@ -120,7 +124,7 @@ def evaluate_seed(seed: int, weights: str | None = None, map_path: str | None = 
     from legocli.perception.pipeline import CameraImages, CameraPoses, perceive
     from legocli.sim.crops import settle_and_photograph
 
-    cfg = _config(weights)
+    cfg = _config(weights, cfg)
     path = Path(map_path) if map_path else DEFAULT_MAP
     text = path.read_text()
     map_spec = parse_map(text, path)
@@ -218,6 +222,7 @@ def evaluate(
     map_path: str | None = None,
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
+    cfg: Config | None = None,
 ) -> Evaluation:
     """Evaluate the three classifiers on the worlds of these seeds.
 
@@ -227,6 +232,7 @@ def evaluate(
         map_path: map file (None: ``maps/assignment3.txt``).
         workers: processes (1: in this process); the results do not depend on it.
         progress: called with each finished seed.
+        cfg: the settings of :func:`evaluate_seed` (None: the defaults).
     """
     import torch
 
@@ -236,7 +242,7 @@ def evaluate(
         torch.set_num_threads(1)  # one brick at a time: more threads only cost
         try:
             for seed in seeds:
-                outcomes += evaluate_seed(seed, weights, map_path)
+                outcomes += evaluate_seed(seed, weights, map_path, cfg)
                 if progress:
                     progress(seed)
         finally:
@@ -244,7 +250,7 @@ def evaluate(
     else:
         context = get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context, initializer=_one_thread) as pool:
-            futures = [pool.submit(evaluate_seed, seed, weights, map_path) for seed in seeds]
+            futures = [pool.submit(evaluate_seed, seed, weights, map_path, cfg) for seed in seeds]
             for seed, future in zip(seeds, futures, strict=True):
                 outcomes += future.result()
                 if progress:

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from legocli.config import config_from_dict
 from legocli.errors import LegoError
 from legocli.learning.dataset import DatasetParams, Split, generate_split, load_split, read_meta, save_dataset
 from legocli.learning.metrics import confusion_report, write_confusion_png
@@ -35,12 +36,15 @@ class DataPlan:
         train_scenes: scenes of the training split.
         val_scenes: scenes of the validation split.
         params: randomisation.
+        config: ``Config.to_dict()`` the scenes are rendered with (cameras, world, physics); None
+            for the defaults.
     """
 
     seed: int
     train_scenes: int
     val_scenes: int
     params: DatasetParams = DatasetParams()
+    config: dict | None = None
 
     @property
     def split_seeds(self) -> dict[str, int]:
@@ -54,9 +58,14 @@ class DataPlan:
 
 def _matches(meta: dict, plan: DataPlan) -> bool:
     splits = meta.get("splits", {})
-    return meta.get("params") == dataclasses.asdict(plan.params) and all(
-        splits.get(name, {}).get("seed") == seed and splits.get(name, {}).get("scenes") == plan.scenes(name)
-        for name, seed in plan.split_seeds.items()
+    same_config = json.loads(json.dumps(meta.get("config"))) == json.loads(json.dumps(plan.config))
+    return (
+        same_config
+        and meta.get("params") == dataclasses.asdict(plan.params)
+        and all(
+            splits.get(name, {}).get("seed") == seed and splits.get(name, {}).get("scenes") == plan.scenes(name)
+            for name, seed in plan.split_seeds.items()
+        )
     )
 
 
@@ -87,14 +96,16 @@ def prepare_dataset(
             meta = {}
         if _matches(meta, plan):
             return {name: load_split(folder / f"{name}.npz") for name in plan.split_seeds}, True, 0.0
+    cfg = None if plan.config is None else config_from_dict(plan.config)
     start = time.perf_counter()
     splits = {}
     for name, seed in plan.split_seeds.items():
         if on_start:
             on_start(name, plan.scenes(name))
-        splits[name] = generate_split(seed, plan.scenes(name), plan.params, workers, on_scenes)
+        splits[name] = generate_split(seed, plan.scenes(name), plan.params, workers, on_scenes, cfg)
     elapsed = time.perf_counter() - start
-    save_dataset(folder, {n: (plan.split_seeds[n], plan.scenes(n), s) for n, s in splits.items()}, plan.params)
+    chosen = {n: (plan.split_seeds[n], plan.scenes(n), s) for n, s in splits.items()}
+    save_dataset(folder, chosen, plan.params, plan.config)
     return splits, False, elapsed
 
 
@@ -120,6 +131,7 @@ def write_training_outputs(out_dir: Path, result, settings, plan: DataPlan, timi
             "scenes": {n: plan.scenes(n) for n in plan.split_seeds},
             "crops": {n: len(s) for n, s in splits.items()},
             "params": dataclasses.asdict(plan.params),
+            "config": plan.config,
         },
         "parameters": parameter_count(result.model),
         "history": [dataclasses.asdict(h) for h in result.history],

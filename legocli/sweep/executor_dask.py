@@ -43,6 +43,7 @@ class DaskExecutor(SweepExecutor):
         self._cluster = None
         self._tasks: dict[int, object] = {}
         self._run = secrets.token_hex(4)
+        self._submitted = 0
 
     def start(self) -> None:
         import dask
@@ -67,7 +68,9 @@ class DaskExecutor(SweepExecutor):
         self.slots = max(1, sum(threads.values())) if threads else self.jobs
 
     def submit(self, fn: EpisodeFn, job: SeedJob) -> Future:
-        key = f"legocli-seed-{job.seed}-{self._run}"
+        # Unique per submission: the same seed runs once per grid cell, and dask keeps one result per key.
+        self._submitted += 1
+        key = f"legocli-{self._run}-{self._submitted}-seed-{job.seed}"
         task = self._client.submit(execute_job, fn, job, key=key, pure=False, retries=0)
         future: Future = Future()
         future.set_running_or_notify_cancel()
