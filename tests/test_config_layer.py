@@ -191,6 +191,15 @@ def test_files_then_sets_later_wins_and_overrides_are_recorded(tmp_path):
     assert overrides == {"base.lyapunov_kp": 5.0, "base.lyapunov_ktheta": 4.0, "mission.strategy": "plan"}
 
 
+def test_only_changes_are_recorded_so_a_whole_file_adds_what_it_changes(tmp_path):
+    changed, _ = load_config(Config(), sets=["base.lyapunov_kp=5"])
+    path = tmp_path / "all.toml"
+    path.write_text(dump_toml(changed))
+    cfg, overrides = load_config(Config(), [path], ["vision.classifier=fused"])  # the default: no change
+    assert cfg == changed and overrides == {"base.lyapunov_kp": 5.0}
+    assert apply(Config(), [parse_set(set_text(k, v)) for k, v in overrides.items()]) == cfg
+
+
 @pytest.mark.parametrize(
     "text, message",
     [

@@ -250,13 +250,21 @@ def load_config(base: Config, files: Sequence[str | Path] = (), sets: Sequence[s
 
     Returns:
         ``(config, overrides)``: the effective config and ``{key: value}`` of every value the files
-        and ``--set`` gave (as recorded in ``summary.json``; applying it to ``base`` gives the config).
+        and ``--set`` gave that differs from ``base`` (as recorded in ``summary.json`` and spelled
+        out as ``--set`` in reproducing commands: applied to ``base`` it gives the config; a value
+        equal to the flags' is left out, so a whole file from ``config show`` adds only what it changes).
 
     Raises:
         ConfigError: one line naming the file and line or the ``--set``, the key, the value and what is allowed.
     """
     overrides = [o for path in files for o in read_file(path)] + [parse_set(s) for s in sets]
-    return apply(base, overrides), as_dict(overrides)
+    cfg = apply(base, overrides)
+    changed = {k: v for k, v in as_dict(overrides).items() if v != _plain(value_of(base, k))}
+    return cfg, changed
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
 
 
 def from_dict(values: dict[str, Any], source: str = "recorded overrides") -> list[Override]:

@@ -1,9 +1,10 @@
 """``sweep.png``: the main KPIs of a grid sweep against its first grid key, drawn with OpenCV.
 
 One panel per metric: the success rate (error bars: its 95 % Wilson interval), each KPI's mean
-(error bars: its 95 % Student t interval over the cell's seeds) and, when the assignment routes,
-route length over the oracle's. The first grid key is the x axis (numbers on a linear scale, other
-values evenly spaced); each combination of the other keys' values is one line of its own colour.
+(error bars: its 95 % Student t interval over the cell's seeds, cut at 0: every KPI is >= 0) and,
+when the assignment routes, route length over the oracle's. The first grid key is the x axis
+(numbers on a linear scale, other values evenly spaced); each combination of the other keys'
+values is one line of its own colour.
 Drawn from ``sweep.json``'s content alone (:func:`legocli.sweep.core.sweep_document`).
 """
 
@@ -92,8 +93,9 @@ def _panel(label: str, unit: str, points: list, xs: list[float], ticks, series: 
     w, h = PANEL_PX
     left, top, right, bottom = MARGIN_PX
     img = np.full((h, w, 3), 255, np.uint8)
-    if unit == "%":  # a rate's interval ends inside [0, 1], whatever a t interval says
-        points = [None if p is None else tuple(min(1.0, max(0.0, v)) for v in p) for p in points]
+    # Every metric is >= 0 (a rate also <= 1), whatever a t interval of a few seeds says.
+    top_m = 1.0 if unit == "%" else math.inf
+    points = [None if p is None else tuple(min(top_m, max(0.0, v)) for v in p) for p in points]
     values = [_scaled(unit, v) for p in points if p is not None for v in p]
     if unit == "%":
         y0, y1, ticks_y = 0.0, 100.0, [0.0, 25.0, 50.0, 75.0, 100.0]
@@ -175,7 +177,7 @@ def write_sweep_plot(path: str | Path, doc: dict) -> None:
     Raises:
         OSError: when the file cannot be written.
     """
-    ok, encoded = cv2.imencode(".png", sweep_plot(doc))
+    ok, encoded = cv2.imencode(".png", sweep_plot(doc), [cv2.IMWRITE_PNG_COMPRESSION, 9])
     if not ok:
         raise OSError(f"cannot encode {path} as PNG")
     write_bytes_atomic(path, encoded.tobytes())
