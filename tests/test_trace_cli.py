@@ -146,22 +146,30 @@ def test_verify_cli_runs_the_recorded_inputs(monkeypatch, trace_path, tmp_path):
 
     seen = {}
 
-    def fake_run_episode(cfg, inputs, out_dir, command):
+    def fake_run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         seen.update(seed=inputs.seed, bricks=len(inputs.world.bricks), command=command, enabled=cfg.trace.enabled)
+        seen.update(overrides=overrides, cell=cell)
         return dict(read_trace(trace_path).kpi["summary"])
 
     monkeypatch.setattr(runner, "run_episode", fake_run_episode)
     res = _replay(trace_path, "-q", "--verify")
     assert res.exit_code == 0, res.output
     assert "verify: match" in res.stdout
-    assert seen == {"seed": 0, "bricks": 4, "command": "legocli run --seed 0", "enabled": False}
+    assert seen == {
+        "seed": 0,
+        "bricks": 4,
+        "command": "legocli run --seed 0",
+        "enabled": False,
+        "overrides": {},  # the trace recorded none (and older traces lack the key)
+        "cell": None,
+    }
 
     world = json.loads(read_trace(trace_path).world_text)
     world["bricks"][0]["position"][0] += 0.02
     edited = tmp_path / "edited.mcap"
     rewrite_with_attachment(trace_path, edited, "world.json", json.dumps(world).encode())
 
-    def diverging(cfg, inputs, out_dir, command):
+    def diverging(cfg, inputs, out_dir, command, overrides=None, cell=None):
         summary = json.loads(json.dumps(read_trace(trace_path).kpi["summary"]))
         summary["events"][1]["message"] = f"area 1 at ({inputs.world.bricks[0].position_m[0]:.3f}, 2.000)"
         return summary

@@ -267,18 +267,6 @@ def _plain(value: Any) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
-def from_dict(values: dict[str, Any], source: str = "recorded overrides") -> list[Override]:
-    """Overrides from a recorded ``{key: value}`` (a summary's ``overrides``, a sweep cell's), checked."""
-    out = []
-    for name, value in values.items():
-        key = lookup(name, source)
-        try:
-            out.append(Override(name, file_value(key, value), f"{source}: {name}"))
-        except FieldError as err:
-            raise ConfigError(f"{source}: {err}") from None
-    return out
-
-
 def set_text(key: str, value: Any) -> str:
     """``KEY=VALUE`` for ``--set`` that :func:`parse_set` reads back as ``value``."""
     if value is None:
