@@ -27,8 +27,8 @@ VERSION = "version"
 
 MAY_IMPORT: dict[str, set[str]] = {
     # the shell, and the tools above the mission
-    CLI: {"cli_support", "learning", "sweep", "mission", "sim", "trace", "perception", "formats", "config", "catalog"}
-    | {"errors", VERSION},
+    CLI: {"cli_support", "cli_config", "learning", "sweep", "mission", "sim", "trace", "perception", "formats"}
+    | {"config", "catalog", "errors", VERSION},
     "learning": {"mission", "sim", "perception", "formats", "geometry", "config", "catalog", "errors"},
     "sweep": {"mission", "trace", "formats", "config", "catalog", "errors"},
     # the mission, over the subsystems
@@ -47,6 +47,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     "geometry": {"errors"},
     # the base every layer may stand on
     "cli_support": {"errors"},
+    "cli_config": set(),
     "config": {"control", "errors"},
     "catalog": set(),
     "errors": set(),
