@@ -2,6 +2,7 @@
 
 import ast
 import dataclasses
+import typing
 from pathlib import Path
 
 import numpy as np
@@ -9,13 +10,14 @@ import pytest
 from perception_synth import PlacedBrick, render, upper_camera_pose
 
 from legocli.catalog import NUM_CLASSES, brick
-from legocli.config import Config
+from legocli.config import Config, VisionConfig
 from legocli.errors import ConfigError
 from legocli.perception import CameraImages, CameraModel, CameraPoses, load_models, perceive
 from legocli.perception.classification.crops import CameraView
-from legocli.perception.classification.fusion import fuse
+from legocli.perception.classification.fusion import MODES, fuse
 from legocli.perception.classification.geometric import classify_geometry
 from legocli.perception.detection.localize import detect_bricks
+from legocli.perception.pipeline import check_classifier
 
 PACKAGE = Path(__file__).resolve().parent.parent / "legocli"
 
@@ -86,10 +88,14 @@ def test_cnn_and_fused_read_both_cameras_and_report_their_own_probabilities(look
 
 def test_an_unknown_classifier_or_a_missing_cnn_is_refused(look):
     images, poses = look
+    # The config refuses an unknown classifier where it is built, before any pipeline sees it ...
+    with pytest.raises(ConfigError, match='vision.classifier = "bayes": expected one of "geometry", "cnn", "fused"'):
+        _cfg("bayes")
+    # ... and the pipeline's own guard (for a mode given directly) knows the same names.
+    allowed = typing.get_args(typing.get_type_hints(VisionConfig)["classifier"])
+    assert allowed == MODES
     with pytest.raises(ConfigError, match="vision.classifier must be one of geometry, cnn, fused"):
-        load_models(_cfg("bayes"))
-    with pytest.raises(ConfigError):
-        perceive(images, poses, _cfg("bayes"))
+        check_classifier("bayes")
     with pytest.raises(ValueError, match="needs the CNN"):
         perceive(images, poses, _cfg("fused"))
     assert load_models(_cfg("geometry")) is None
