@@ -100,7 +100,10 @@ class MissionConfig:
     Attributes:
         assignment: [number] the course's assignment, 1-3 (set with --assignment).
         strategy: [name] assignment 3's route strategy: greedy, plan, PATH.py:NAME or module:NAME.
-        max_mission_time_s: simulated time after which assignment 3 stops.
+        max_mission_time_s: simulated time after which the mission stops, wherever it is (about 2.4
+            times the longest episode measured, assignment 3 seed 0's 496 s); see mission/clock.py.
+        max_wall_time_s: wall-clock time after which the mission stops (the default of sweep's
+            --episode-timeout); within the budget it changes nothing that is simulated.
         relook_radius_m: a brick seen again within this distance of where it was is the same brick.
         slip_backup_m: how far the base backs up to look for a brick that slipped from the gripper.
         slip_search_m: radius around where a slipped brick should have fallen to look for it.
@@ -110,6 +113,7 @@ class MissionConfig:
     assignment: Literal[1, 2, 3] = 3
     strategy: str = "greedy"
     max_mission_time_s: Positive = 1200.0
+    max_wall_time_s: Positive = 600.0
     relook_radius_m: Positive = 0.06
     slip_backup_m: NonNegative = 0.3
     # Radius around where a slipped brick should have fallen to look for it (it rolls and bounces).

@@ -11,7 +11,8 @@ Layout, one item per line, tokens separated by spaces or tabs::
 The parser is strict so that a bad file is refused before any simulation, with the line number and
 what was expected there. It accepts CRLF line ends, spaces or tabs around tokens and trailing blank
 lines; anything else unusual (blank lines in the middle, NaN, a repeated edge, a node that cannot be
-reached from the start, ...) is a :class:`~legocli.errors.MapFormatError`.
+reached from the start, a coordinate beyond :data:`COORDINATE_LIMIT_M`, ...) is a
+:class:`~legocli.errors.MapFormatError`.
 """
 
 from __future__ import annotations
@@ -35,6 +36,10 @@ NUM_NODES = 1 + NUM_AREAS + NUM_BASKETS
 """Start, areas, baskets."""
 START_NODE = 0
 """Node index of the start position."""
+COORDINATE_LIMIT_M = 1000.0
+"""Largest |x| or |y| of a map point, metres: a map spans at most 2 km a side, so distances and
+edge weights stay exact integers far from any overflow (and a run across it ends within the
+mission's time budget, see ``mission.max_mission_time_s``)."""
 
 # ASCII digits only: float() would also take "1_0", "nan" or Arabic-Indic digits.
 _NUMBER_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
@@ -153,6 +158,13 @@ def _parse_point(line: str | None, number: int, label: str, path: str) -> tuple[
         if not math.isfinite(value):
             raise MapFormatError(
                 path, number, f"expected two finite numbers 'x y' for {label}, got {token!r} (overflows)"
+            )
+        if abs(value) > COORDINATE_LIMIT_M:
+            raise MapFormatError(
+                path,
+                number,
+                f"expected coordinates within {COORDINATE_LIMIT_M:g} m of the origin (|x|, |y| <= "
+                f"{COORDINATE_LIMIT_M:g}) for {label}, got {token!r}",
             )
         values.append(value)
     return (values[0], values[1])

@@ -28,8 +28,9 @@ from typing import Any
 from legocli.catalog import NUM_CLASSES, brick
 from legocli.errors import MapFormatError, WorldFormatError
 from legocli.formats.atomic import dumps_json, write_text_atomic
-from legocli.formats.mapfile import NUM_AREAS, MapSpec, parse_map
+from legocli.formats.mapfile import COORDINATE_LIMIT_M, NUM_AREAS, MapSpec, parse_map
 from legocli.formats.textfile import read_text
+from legocli.formats.world_checks import AREA_SLACK_M, area_capacity, capacity_reason, physical_problem
 
 FORMAT_NAME = "legocli-world"
 """Value of the ``format`` key."""
@@ -41,9 +42,9 @@ ASSIGNMENTS = (1, 2, 3)
 """The course's assignments."""
 QUATERNION_NORM_TOLERANCE = 1e-6
 """Allowed deviation of an orientation's norm from 1."""
-AREA_SLACK_M = 0.1
-"""How far beyond its area's radius a brick's origin may lie, metres: a brick dropped near the rim
-can tip over or slide while it settles."""
+AREA_RADIUS_MAX_M = 0.5
+"""Largest area radius, metres: from its stop pose (0.9 m from the centre) the upper camera sees
+about 0.5 m across, so an area much wider could not be explored whole."""
 
 _TOP_KEYS = (
     "area_radius_m",
@@ -187,6 +188,14 @@ def _brick(obj: Any, where: str, path: str, spec_map: MapSpec, area_radius_m: fl
         raise _fail(path, f"{where}.name", f"class {brick_class} is named {expected_name!r}, got {name!r}")
     area = _int(obj["area"], f"{where}.area", path, 1, NUM_AREAS)
     position_m = _vector(obj["position"], 3, f"{where}.position", path)
+    for k, v in enumerate(position_m):
+        if abs(v) > COORDINATE_LIMIT_M:
+            raise _fail(
+                path,
+                f"{where}.position[{k}]",
+                f"expected a coordinate within {COORDINATE_LIMIT_M:g} m of the origin "
+                f"(|x|, |y|, |z| <= {COORDINATE_LIMIT_M:g}), got {v!r}",
+            )
     orientation = _vector(obj["orientation_xyzw"], 4, f"{where}.orientation_xyzw", path)
     norm = math.sqrt(sum(q * q for q in orientation))
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
@@ -237,16 +246,40 @@ def world_from_dict(data: Any, path: str | Path = "<world>") -> WorldSpec:
     except MapFormatError as exc:
         raise _fail(path, "map_text", f"not a valid map: {exc}") from None
     area_radius_m = _number(data["area_radius_m"], "area_radius_m", path)
-    if area_radius_m <= 0.0:
-        raise _fail(path, "area_radius_m", f"expected a positive radius, got {area_radius_m!r}")
+    if not 0.0 < area_radius_m <= AREA_RADIUS_MAX_M:
+        raise _fail(
+            path,
+            "area_radius_m",
+            f"expected a radius above 0 and at most {AREA_RADIUS_MAX_M:g} m, got {area_radius_m!r}",
+        )
     settled = data["settled"]
     if not isinstance(settled, bool):
         raise _fail(path, "settled", f"expected true or false, got {_type_name(settled)}")
     bricks = data["bricks"]
     if not isinstance(bricks, list | tuple):
         raise _fail(path, "bricks", f"expected a list, got {_type_name(bricks)}")
-    placements = tuple(_brick(b, f"bricks[{k}]", path, spec_map, area_radius_m) for k, b in enumerate(bricks))
+    placements = _bricks(bricks, path, spec_map, area_radius_m)
     return WorldSpec(assignment, seed, map_path, map_text, area_radius_m, settled, placements)
+
+
+def _bricks(bricks: list | tuple, path: str, spec_map: MapSpec, area_radius_m: float) -> tuple[BrickPlacement, ...]:
+    """Validate every brick, then that no area holds more than fit and that no two interpenetrate.
+
+    The total count is checked first, so a huge list is refused at once.
+    """
+    most = NUM_AREAS * area_capacity(area_radius_m)
+    if len(bricks) > most:
+        raise _fail(
+            path,
+            "bricks",
+            f"expected at most {most} bricks ({most // NUM_AREAS} per area, {capacity_reason(area_radius_m)}), "
+            f"got {len(bricks)}",
+        )
+    placements = tuple(_brick(b, f"bricks[{k}]", path, spec_map, area_radius_m) for k, b in enumerate(bricks))
+    problem = physical_problem(placements, area_radius_m)
+    if problem is not None:
+        raise _fail(path, *problem)
+    return placements
 
 
 def _reject_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -328,6 +361,15 @@ def _to_dict(spec: WorldSpec) -> dict[str, Any]:
             for b in spec.bricks
         ],
     }
+
+
+def check_world(spec: WorldSpec, path: str | Path = "<world>") -> None:
+    """Validate a world built in memory (a generated one) exactly as :func:`load_world` would a file.
+
+    Raises:
+        WorldFormatError: naming ``path``, the offending key and what was expected.
+    """
+    world_from_dict(_to_dict(spec), path)
 
 
 def world_to_json(spec: WorldSpec, path: str | Path = "<world>") -> str:

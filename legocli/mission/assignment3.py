@@ -91,10 +91,15 @@ class Assignment3:
 
     # --- the loop -----------------------------------------------------------------------------
     def run(self) -> None:
-        """Decide, go, act, until the strategy says done (bounded by the mission time limit)."""
+        """Decide, go, act, until the strategy says done.
+
+        Raises:
+            MissionTimeout: when the mission's time budget is used up (checked by the control loop
+                at every step, and here before every decision).
+        """
         ep = self.ep
-        limit = ep.cfg.mission.max_mission_time_s
-        while ep.loop.mission_time_s < limit:
+        while True:
+            ep.loop.check_budget()
             try:
                 d = decide(self.strategy, self.graph, self.state, self.roles)
             except PlanningError as err:
@@ -115,8 +120,6 @@ class Assignment3:
                 # it up; either way decide afresh from where the robot is.
                 if not ep.recover_slip(self.carried):
                     self.state = self.state.delivered()
-        ep.result.failures.append(f"mission time limit of {limit:.0f} s reached")
-        ep.event("failed", "mission time limit reached")
 
     def _pick(self, area: int, brick_class: int) -> None:
         ep = self.ep

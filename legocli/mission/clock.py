@@ -1,7 +1,14 @@
-"""The one loop that owns time: control steps over a scene, counted in integer physics steps."""
+"""The one loop that owns time: control steps over a scene, counted in integer physics steps.
+
+It also keeps the mission's time budget: past ``mission.max_mission_time_s`` of simulated time or
+``mission.max_wall_time_s`` of wall-clock time, the next step raises :class:`MissionTimeout`
+instead of stepping, wherever the mission is (driving, holding, moving the arm). The episode catches
+it at its top level, records the reason and writes its outputs as for any unfinished run.
+"""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 from legocli.config import Config
@@ -10,6 +17,11 @@ from legocli.control.diffdrive import rate_limit, wheel_speeds
 from legocli.control.estimator import PoseEstimate, PoseEstimator
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
+
+
+class MissionTimeout(Exception):
+    """The mission used up its time budget; the message says which limit, e.g.
+    ``mission time limit of 1200 s (simulated) reached``."""
 
 
 class ControlLoop:
@@ -38,6 +50,9 @@ class ControlLoop:
         self.mission_start_step = scene.steps
         self.on_step: list[Callable[[ControlLoop], None]] = []
         self._last_reading = (initial.x_m, initial.y_m, initial.yaw_rad)
+        self.max_mission_time_s = cfg.mission.max_mission_time_s
+        self.max_wall_time_s = cfg.mission.max_wall_time_s
+        self._wall_start_s = time.perf_counter()
 
     @property
     def mission_time_s(self) -> float:
@@ -49,8 +64,27 @@ class ControlLoop:
         """The current pose estimate (never ground truth)."""
         return self.estimator.pose
 
+    def check_budget(self) -> None:
+        """Raise :class:`MissionTimeout` when the mission has used up its simulated or wall-clock time.
+
+        Called before every control step; a mission loop that may decide without stepping calls it
+        too. Reading the wall clock never changes what is simulated, so within the budget a run is
+        the same whatever the machine.
+        """
+        if self.mission_time_s >= self.max_mission_time_s:
+            raise MissionTimeout(f"mission time limit of {self.max_mission_time_s:g} s (simulated) reached")
+        if time.perf_counter() - self._wall_start_s >= self.max_wall_time_s:
+            raise MissionTimeout(
+                f"wall-clock limit of {self.max_wall_time_s:g} s reached after {self.mission_time_s:.2f} s simulated"
+            )
+
     def step(self, v_mps: float, omega_radps: float) -> None:
-        """One control step commanding a body twist (acceleration-limited)."""
+        """One control step commanding a body twist (acceleration-limited).
+
+        Raises:
+            MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
+        """
+        self.check_budget()
         v = rate_limit(self.twist[0], v_mps, self._dv)
         w = rate_limit(self.twist[1], omega_radps, self._dw)
         if (v, w) == (0.0, 0.0):

@@ -15,7 +15,7 @@ from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.mission.arm import GRIPPER_MAX_OPENING_M, ArmDriver
 from legocli.mission.assignment3 import Assignment3
-from legocli.mission.clock import ControlLoop
+from legocli.mission.clock import ControlLoop, MissionTimeout
 from legocli.mission.drive import BaseDriver, MotionInterrupted
 from legocli.mission.look import Eyes, LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import pick, plan_grasp, plan_measured_grasp, store
@@ -97,13 +97,19 @@ class Episode:
             t_start = time.perf_counter()
             self.result.setup_wall_time_s = t_start - t_setup
             self.event("start", f"assignment {cfg.mission.assignment}, seed {self.seed}")
-            if cfg.mission.assignment == 1:
-                self._assignment1()
-            elif cfg.mission.assignment == 2:
-                self._assignment2()
-            else:
-                self.assignment3 = Assignment3(self, cfg.mission.strategy)
-                self.assignment3.run()
+            try:
+                if cfg.mission.assignment == 1:
+                    self._assignment1()
+                elif cfg.mission.assignment == 2:
+                    self._assignment2()
+                else:
+                    self.assignment3 = Assignment3(self, cfg.mission.strategy)
+                    self.assignment3.run()
+            except MissionTimeout as out_of_time:
+                # Wherever the mission was, it stops here; the outputs say what it did until then.
+                self.result.failures.append(str(out_of_time))
+                self.event("failed", str(out_of_time))
+            if cfg.mission.assignment == 3:
                 self.result.route_length_m = self.assignment3.route_cost / 100.0
             self.result.wall_time_s = time.perf_counter() - t_start
             self.result.mission_time_s = self.loop.mission_time_s

@@ -16,7 +16,7 @@ from typing import Any
 from legocli.config import MAPS_DIR, Config, FaultConfig, MissionConfig
 from legocli.errors import LegoError
 from legocli.formats.mapfile import MapSpec, load_map, parse_map
-from legocli.formats.world import WorldSpec, load_world
+from legocli.formats.world import WorldSpec, check_world, load_world
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,11 @@ def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path
     path = Path(map_path) if map_path is not None else default_map(assignment)
     map_spec = load_map(path)
     text = path.read_text(encoding="utf-8")
-    return RunInputs(map_spec, str(path), generate_world(assignment, seed, map_spec, text, cfg), seed)
+    world = generate_world(assignment, seed, map_spec, text, cfg)
+    # Refused before the run, like a world file: a map whose areas overlap can make bricks of two
+    # areas interpenetrate.
+    check_world(world, f"{path} (the world of seed {seed})")
+    return RunInputs(map_spec, str(path), world, seed)
 
 
 TRACE_NAME = "trace.mcap"

@@ -29,8 +29,15 @@ def distance_weight(a_xy: Sequence[float], b_xy: Sequence[float]) -> int:
 
     Returns:
         The weight, in hundredths of a metre.
+
+    Raises:
+        ValueError: when the distance is not finite (a coordinate is NaN or infinite, or the points
+            are so far apart that the distance overflows); the map parser refuses such maps first,
+            with the line (coordinates within ``mapfile.COORDINATE_LIMIT_M``).
     """
     distance_m = math.hypot(b_xy[0] - a_xy[0], b_xy[1] - a_xy[1])
+    if not math.isfinite(100.0 * distance_m):
+        raise ValueError(f"distance between {tuple(a_xy)} and {tuple(b_xy)} is not finite")
     return math.floor(100.0 * distance_m + 0.5)
 
 
