@@ -2,11 +2,13 @@
 
 import math
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from time_limit import within
 
 from legocli.errors import MapFormatError
-from legocli.formats.mapfile import NUM_NODES, MapSpec, decode_utf8, format_map, parse_map
+from legocli.formats.mapfile import COORDINATE_LIMIT_M, NUM_NODES, MapSpec, decode_utf8, format_map, parse_map
 from legocli.mission.runner import default_map
 
 FUZZ = settings(
@@ -16,6 +18,7 @@ VALID_LINES = default_map(3).read_text(encoding="utf-8").splitlines()
 
 TOKENS = st.one_of(
     st.sampled_from(["0", "-1", "15", "16", "1e309", "nan", "inf", "-0.0", ".5", "1_0", "١", "0x1", "", " ", "\t"]),
+    st.sampled_from(["1e308", "-1e308", "1000", "-1000", "1000.0000001", "1001", "1e3", "1e-320", "-999.99999999"]),
     st.integers(-100, 100).map(str),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.text(max_size=6),
@@ -23,16 +26,22 @@ TOKENS = st.one_of(
 
 
 def _parse(text: str) -> MapSpec | None:
-    """parse_map, with a MapFormatError (the only allowed failure) as None; checks the error's fields."""
+    """parse_map, with a MapFormatError (the only allowed failure) as None; checks the error's fields.
+
+    A map that parses has its coordinates in range and its graph's weights computed; every case ends
+    within 5 s.
+    """
     try:
-        spec = parse_map(text, "fuzz.txt")
+        with within(5.0):
+            spec = parse_map(text, "fuzz.txt")
+            spec.graph()
     except MapFormatError as err:
         assert err.path == "fuzz.txt"
         assert err.line is None or 1 <= err.line <= text.count("\n") + 2
         assert str(err).startswith("fuzz.txt")
         return None
     assert len(spec.nodes_xy) == NUM_NODES
-    assert all(math.isfinite(v) for xy in spec.nodes_xy for v in xy)
+    assert all(math.isfinite(v) and abs(v) <= COORDINATE_LIMIT_M for xy in spec.nodes_xy for v in xy)
     return spec
 
 
@@ -120,3 +129,32 @@ def valid_map(draw):
 @given(valid_map())
 def test_valid_maps_round_trip(spec):
     assert parse_map(format_map(spec), "fuzz.txt") == spec
+
+
+EXTREME = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.sampled_from([1e308, -1e308, 1000.0, -1000.0, 1000.0000001, 5e-324, 1e16, 999.9999999999999]),
+    COORD,
+)
+
+
+@settings(FUZZ, max_examples=200)
+@given(valid_map(), st.lists(st.tuples(st.integers(0, NUM_NODES - 1), st.integers(0, 1), EXTREME), max_size=4))
+def test_extreme_coordinates_refused_with_their_line(spec, edits):
+    """Any finite coordinate: in range, the map parses and its weights are exact integers; out of
+    range, a MapFormatError on the line of the first coordinate out of range."""
+    nodes = [list(xy) for xy in spec.nodes_xy]
+    for node, axis, value in edits:
+        nodes[node][axis] = value
+    spec = MapSpec(spec.path, tuple(nodes[0]), tuple(map(tuple, nodes[1:5])), tuple(map(tuple, nodes[5:])), spec.edges)
+    text = format_map(spec)
+    bad = [k for k, xy in enumerate(spec.nodes_xy) if any(abs(v) > COORDINATE_LIMIT_M for v in xy)]
+    if not bad:
+        parsed = _parse(text)
+        assert parsed == spec
+        assert all(isinstance(w, int) and 0 <= w <= 300_000 for w in parsed.edge_weights)
+        return
+    with pytest.raises(MapFormatError) as info:
+        parse_map(text, "fuzz.txt")
+    assert info.value.line == bad[0] + 1
+    assert "expected coordinates within 1000 m of the origin" in info.value.message

@@ -32,7 +32,7 @@ from legocli.catalog import BRICKS, brick
 from legocli.geometry.solids import (
     Box,
     ConvexSolid,
-    box_penetration_depth_m,
+    box_penetration_depths_m,
     convex_penetration_depth_m,
     solid_from_triangles,
 )
@@ -41,9 +41,13 @@ from legocli.geometry.transforms import quat_to_matrix
 AREA_SLACK_M = 0.1
 """How far beyond its area's radius a brick's origin may lie, metres: a brick dropped near the rim
 can tip over or slide while it settles."""
-OVERLAP_TOLERANCE_M = 0.001
-"""Deepest overlap of two bricks' solids a world may hold, metres: resting bricks touch, and the
-physics lets contacts sink in a little and rounds the hulls' edges by its 1 mm collision margin."""
+OVERLAP_TOLERANCE_M = 0.003
+"""Deepest overlap of two bricks' solids a world may hold, metres. Resting bricks touch, and the
+physics lets a brick tipped against another sink into it: among 4000 generated worlds settled by
+physics (seeds 0-3999), the deepest is 2.2 mm between the hulls (seed 3442; Bullet itself reports
+1.3 mm for seed 961's 1.8 mm, the rest being the hulls' edges that its 1 mm collision margin
+rounds off), and only 9 go past 1 mm. (Their bounding boxes overlap by up to 6.7 mm: a brick
+leaning into a fillet's cove.)"""
 
 
 def max_reach_m() -> float:
@@ -109,13 +113,18 @@ def first_overlap(placements: Sequence[Any], tolerance_m: float = OVERLAP_TOLERA
         return None
     boxes = [brick_box(p.brick_class, p.position_m, p.orientation_xyzw) for p in placements]
     centres = np.array([b.centre_m for b in boxes])
-    radii = np.array([b.bounding_radius_m for b in boxes])
+    rotations = np.array([b.R_world_box for b in boxes])
+    halves = np.array([b.half_extents_m for b in boxes])
+    radii = np.linalg.norm(halves, axis=1)
     for i in range(len(boxes) - 1):
         gaps = np.linalg.norm(centres[i + 1 :] - centres[i], axis=1) - radii[i + 1 :] - radii[i]
-        for j in (np.flatnonzero(gaps < tolerance_m) + i + 1).tolist():
-            if box_penetration_depth_m(boxes[i], boxes[j]) <= tolerance_m:
-                continue
-            a, b = (placements[k] for k in (i, j))
+        near = np.flatnonzero(gaps < tolerance_m) + i + 1
+        if len(near) == 0:
+            continue
+        deep = near[box_penetration_depths_m(boxes[i], centres[near], rotations[near], halves[near]) > tolerance_m]
+        a = placements[i]
+        for j in deep.tolist():
+            b = placements[j]
             depth = convex_penetration_depth_m(
                 brick_solid(a.brick_class, a.position_m, a.orientation_xyzw),
                 brick_solid(b.brick_class, b.position_m, b.orientation_xyzw),

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_PARALLEL_EPS = 1e-9
-"""Cross products of (nearly) parallel edges shorter than this are no axis: the face normals cover them."""
+_PARALLEL_EPS = 1e-6
+"""Cross products of unit edge directions shorter than this (edges within 1 µrad of parallel) are no
+axis: rounding would swamp their direction, and the face normals cover parallel edges."""
 _DIRECTION_DECIMALS = 9
 """Unit directions equal to this many decimals are one direction."""
 
@@ -41,16 +42,8 @@ class Box:
         return float(np.linalg.norm(self.half_extents_m))
 
 
-def _box_axes(a: Box, b: Box) -> np.ndarray:
-    """The unit separating-axis candidates (k, 3) of two boxes."""
-    axes = [a.R_world_box[:, i] for i in range(3)] + [b.R_world_box[:, j] for j in range(3)]
-    for i in range(3):
-        for j in range(3):
-            c = np.cross(a.R_world_box[:, i], b.R_world_box[:, j])
-            n = float(np.linalg.norm(c))
-            if n > _PARALLEL_EPS:
-                axes.append(c / n)
-    return np.asarray(axes)
+_NEXT = np.array([1, 2, 0])
+_AFTER_NEXT = np.array([2, 0, 1])
 
 
 def box_penetration_depth_m(a: Box, b: Box) -> float:
@@ -61,12 +54,54 @@ def box_penetration_depth_m(a: Box, b: Box) -> float:
         length of the shortest translation that separates them when positive; when negative, its
         magnitude is a lower bound on the distance between them (zero: touching).
     """
-    axes = _box_axes(a, b)
-    d = np.asarray(b.centre_m, dtype=float) - np.asarray(a.centre_m, dtype=float)
-    reach_a = np.abs(axes @ a.R_world_box) @ np.asarray(a.half_extents_m, dtype=float)
-    reach_b = np.abs(axes @ b.R_world_box) @ np.asarray(b.half_extents_m, dtype=float)
-    overlaps = reach_a + reach_b - np.abs(axes @ d)
-    return float(overlaps.min())
+    depths = box_penetration_depths_m(
+        a, np.asarray(b.centre_m)[None], np.asarray(b.R_world_box)[None], np.asarray(b.half_extents_m)[None]
+    )
+    return float(depths[0])
+
+
+def box_penetration_depths_m(
+    a: Box, centres_m: np.ndarray, R_world_boxes: np.ndarray, half_extents_m: np.ndarray
+) -> np.ndarray:
+    """:func:`box_penetration_depth_m` of box ``a`` and each of k boxes at once.
+
+    The 15 axes in closed form, in the frame of ``a`` (Gottschalk et al.): with ``R = Ra^T Rb`` and
+    ``t`` the centre of ``b`` in that frame, the axis ``A_i x B_j`` has length ``sqrt(1 - R_ij^2)``
+    and ``t . (A_i x B_j) = t_i2 R_i1j - t_i1 R_i2j`` for (i, i1, i2) cyclic.
+
+    Args:
+        a: the box.
+        centres_m: (k, 3) centres of the others, world frame, metres.
+        R_world_boxes: (k, 3, 3) their rotations.
+        half_extents_m: (k, 3) their half extents, metres.
+
+    Returns:
+        (k,) depths, metres.
+    """
+    Ra = np.asarray(a.R_world_box, dtype=float)
+    R = Ra.T[None] @ np.asarray(R_world_boxes, dtype=float)  # R[k, i, j] = A_i . B_j
+    absR = np.abs(R)
+    t = (np.asarray(centres_m, dtype=float) - np.asarray(a.centre_m, dtype=float)) @ Ra  # (k, 3), in a's frame
+    ha = np.asarray(a.half_extents_m, dtype=float)
+    hb = np.asarray(half_extents_m, dtype=float)
+    faces_a = ha + np.einsum("kij,kj->ki", absR, hb) - np.abs(t)
+    faces_b = np.einsum("kij,i->kj", absR, ha) + hb - np.abs(np.einsum("kij,ki->kj", R, t))
+    i1, i2 = _NEXT, _AFTER_NEXT
+    reach_a = ha[i1][None, :, None] * absR[:, i2, :] + ha[i2][None, :, None] * absR[:, i1, :]
+    reach_b = hb[:, None, i1] * absR[:, :, i2] + hb[:, None, i2] * absR[:, :, i1]
+    centre_gap = np.abs(t[:, i2, None] * R[:, i1, :] - t[:, i1, None] * R[:, i2, :])
+    lengths = np.sqrt(np.maximum(0.0, 1.0 - R * R))
+    keep = lengths > _PARALLEL_EPS
+    edges = np.where(keep, (reach_a + reach_b - centre_gap) / np.where(keep, lengths, 1.0), np.inf)
+    return np.minimum(np.minimum(faces_a.min(axis=1), faces_b.min(axis=1)), edges.reshape(len(R), 9).min(axis=1))
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (..., 3) arrays (numpy's ``cross`` is slow on small arrays)."""
+    x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
+    y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
+    z = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return np.stack([x, y, z], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -113,7 +148,7 @@ def solid_from_triangles(vertices_m: np.ndarray, triangles: np.ndarray) -> Conve
     v = np.asarray(vertices_m, dtype=float)
     tri = np.asarray(triangles, dtype=np.int64)
     a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
-    normals = _distinct(np.cross(b - a, c - a), signed=True)
+    normals = _distinct(_cross(b - a, c - a), signed=True)
     edges = np.concatenate([b - a, c - b, a - c])
     return ConvexSolid(v, normals, _distinct(edges, signed=False))
 
@@ -125,7 +160,7 @@ def convex_penetration_depth_m(a: ConvexSolid, b: ConvexSolid) -> float:
         As :func:`box_penetration_depth_m`: the least overlap of the projections over the face
         normals of both and the cross products of their edge directions.
     """
-    cross = np.cross(a.edge_directions[:, None, :], b.edge_directions[None, :, :]).reshape(-1, 3)
+    cross = _cross(a.edge_directions[:, None, :], b.edge_directions[None, :, :]).reshape(-1, 3)
     lengths = np.linalg.norm(cross, axis=1)
     keep = lengths > _PARALLEL_EPS
     axes = np.concatenate([a.face_normals, b.face_normals, cross[keep] / lengths[keep, None]])
