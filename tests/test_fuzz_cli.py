@@ -18,6 +18,7 @@ import legocli.config
 import legocli.mission.runner as runner
 import legocli.mission.worldgen as worldgen
 import legocli.sweep.core as sweep_core
+from legocli.catalog import brick
 from legocli.cli import cli
 from legocli.formats.world import WorldSpec, save_world
 from legocli.sweep.core import SweepResult
@@ -192,5 +193,79 @@ def test_every_command_has_typed_failures_for_nothing_but_garbage(sandbox, comma
     @given(st.lists(GARBAGE, max_size=4))
     def check(args):
         _check(cli_runner.invoke(cli, [command, *args]), [command, *args])
+
+    check()
+
+
+# --- real runs on random worlds, on a clock ------------------------------------------------
+
+_TIGHT_RUN = """
+import dataclasses, sys
+import legocli.mission.runner as runner
+real = runner.make_config
+def make_config(*args, **kwargs):
+    cfg = real(*args, **kwargs)
+    budget = dict(max_wall_time_s=float(sys.argv[1]), max_mission_time_s=float(sys.argv[2]))
+    return cfg.replace(mission=dataclasses.replace(cfg.mission, **budget))
+runner.make_config = make_config
+from legocli.cli import cli
+cli(sys.argv[3:], prog_name="legocli")
+"""
+"""``legocli run`` with a tight time budget (wall-clock, simulated), until the CLI can set config values."""
+
+
+@pytest.mark.slow
+def test_real_runs_on_random_worlds_end_in_time(tmp_path):
+    """Random world files (valid, overlapping, duplicated, extreme, crowded) through the real loader
+    and a real run of at most 2 s of wall-clock mission: exit 0, 1 or 2 within the process's time
+    limit, one line on stderr for 2, all four outputs otherwise, never a traceback."""
+    import subprocess
+    import sys
+
+    from test_fuzz_world import AREAS, crowded_world, unit_quaternion
+
+    @st.composite
+    def plausible_world(draw):
+        """A few bricks near their areas' centres, in any pose, now and then two on the same spot."""
+        data = draw(crowded_world())
+        bricks = []
+        for _ in range(draw(st.integers(1, 5))):
+            cls, area = draw(st.integers(0, 10)), draw(st.integers(1, 4))
+            cx, cy = AREAS[area - 1]
+            x, y = cx + draw(st.floats(-0.12, 0.12)), cy + draw(st.floats(-0.12, 0.12))
+            q = draw(unit_quaternion())
+            pose = "standing" if q[:2] == [0.0, 0.0] else "lying"
+            bricks.append(
+                {"class": cls, "name": brick(cls).name, "area": area, "position": [x, y, 0.03], "pose": pose}
+                | {"orientation_xyzw": q, "colour_rgba": [0.9, 0.8, 0.1, 1.0]}
+            )
+        if draw(st.integers(0, 2)) == 0:
+            bricks.insert(draw(st.integers(0, len(bricks))), bricks[0])  # a duplicate
+        return {**data, "area_radius_m": 0.15, "bricks": bricks}
+
+    outputs = {"OUTPUT.txt", "world.json", "summary.json", "trace.mcap"}
+    counter = iter(range(1000))
+
+    @settings(FUZZ, max_examples=5, suppress_health_check=list(HealthCheck))
+    @given(st.one_of(plausible_world(), plausible_world(), crowded_world()), st.sampled_from([1, 3]))
+    def check(data, assignment):
+        data = {**data, "assignment": assignment, "bricks": data["bricks"][:2000]}
+        case = tmp_path / f"case{next(counter)}"
+        case.mkdir()
+        (case / "w.json").write_text(json.dumps(data))
+        args = ["run", "--assignment", str(assignment), "--world", "w.json", "--out", "out", "--quiet"]
+        done = subprocess.run(
+            [sys.executable, "-c", _TIGHT_RUN, "2", "30", *args], cwd=case, capture_output=True, text=True, timeout=120
+        )
+        assert done.returncode in (0, 1, 2), (done.returncode, done.stderr)
+        assert "Traceback" not in done.stderr + done.stdout, done.stderr
+        if done.returncode == 2:
+            lines = [line for line in done.stderr.splitlines() if line.strip()]
+            assert len(lines) == 1 and lines[0].startswith("legocli: error: w.json: "), done.stderr
+            assert not (case / "out").exists()
+        else:
+            assert {p.name for p in (case / "out").iterdir()} == outputs
+            summary = json.loads((case / "out" / "summary.json").read_text())
+            assert summary["completed"] == (done.returncode == 0)
 
     check()
