@@ -273,9 +273,16 @@ def test_sampled_worlds_pass_over_many_seeds():
         check_world(_world(bricks), f"seed {seed}")
 
 
-@pytest.mark.parametrize("seed", [661, 948, 961, 980, 0, 1, 2, 3])
+@pytest.mark.parametrize("seed", [961, 1236, 2391, 3442, 4848, 6326, 0, 1])
 def test_settled_worlds_pass(seed):
-    """Seeds 661-980: the deepest contacts among 4000 settled worlds (bricks tipped against each other,
-    up to 1.8 mm between the hulls; Bullet itself reports 1.26 mm for seed 961)."""
+    """The deepest contacts among 8000 settled worlds (bricks tipped against each other): seed 3442,
+    2.2 mm between the hulls; 961, 1236 and 4848 about 1.8-1.9 mm; 2391 and 6326, whose boxes overlap
+    by 6.7 and 4.3 mm (a brick leaning into a fillet's cove), so that only the hulls tell them apart."""
     bricks = settle(sample_assignment3(MAP, 0.15, child_rng(seed, WORLD_STREAM)), Config())
     check_world(_world(bricks), f"seed {seed}")
+    boxes = [brick_box(b.brick_class, b.position_m, b.orientation_xyzw) for b in bricks]
+    deepest_box = max(
+        (box_penetration_depth_m(boxes[i], boxes[j]) for i in range(len(boxes)) for j in range(i)), default=-1.0
+    )
+    if seed in (2391, 6326):
+        assert deepest_box > OVERLAP_TOLERANCE_M

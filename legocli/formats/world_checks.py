@@ -43,11 +43,11 @@ AREA_SLACK_M = 0.1
 can tip over or slide while it settles."""
 OVERLAP_TOLERANCE_M = 0.003
 """Deepest overlap of two bricks' solids a world may hold, metres. Resting bricks touch, and the
-physics lets a brick tipped against another sink into it: among 4000 generated worlds settled by
-physics (seeds 0-3999), the deepest is 2.2 mm between the hulls (seed 3442; Bullet itself reports
+physics lets a brick tipped against another sink into it: among 8000 generated worlds settled by
+physics (seeds 0-7999), the deepest is 2.2 mm between the hulls (seed 3442; Bullet itself reports
 1.3 mm for seed 961's 1.8 mm, the rest being the hulls' edges that its 1 mm collision margin
-rounds off), and only 9 go past 1 mm. (Their bounding boxes overlap by up to 6.7 mm: a brick
-leaning into a fillet's cove.)"""
+rounds off). Their bounding boxes overlap by up to 6.7 mm (seed 2391: a brick leaning into a
+fillet's cove), which is why the hulls decide."""
 
 
 def max_reach_m() -> float:
