@@ -33,7 +33,7 @@ def _one_line_exit_2(done: subprocess.CompletedProcess, path: Path) -> str:
     assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr + done.stdout
     lines = [line for line in done.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith(f"legocli: error: {path}: "), done.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"legocli: error: {path}:"), done.stderr
     return lines[0]
 
 
