@@ -39,7 +39,8 @@ MAY_IMPORT: dict[str, set[str]] = {
     "trace": {"formats", "geometry", "config", "catalog", "errors", VERSION},
     "perception": {"assets", "geometry", "config", "catalog", "errors"},
     "kinematics": {"geometry", "config", "errors"},
-    "formats": {"planning", "geometry", "config", "catalog", "errors"},
+    # formats checks world files against the bricks' collision hulls (assets), as the physics sees them
+    "formats": {"assets", "planning", "geometry", "config", "catalog", "errors"},
     "planning": {"geometry", "config", "catalog", "errors"},
     "control": {"geometry", "errors"},
     # pure numpy below them
