@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-import legocli.mission.runner as runner
 from legocli.cli import cli
 from legocli.config import MAPS_DIR, ConfigError, MissionConfig
 from legocli.mission.runner import load_inputs, make_config, run_episode
@@ -100,29 +99,26 @@ def test_two_bricks_overlapping_by_most_of_their_footprint(tmp_path):
 
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf"), True, "600"])
 def test_budget_must_be_a_finite_positive_number(value):
-    with pytest.raises(ConfigError, match="mission.max_wall_time_s must be a finite number of seconds above 0"):
+    with pytest.raises(ConfigError, match="mission.max_wall_time_s = .*: expected a number > 0"):
         MissionConfig(max_wall_time_s=value)
-    with pytest.raises(ConfigError, match="mission.max_mission_time_s"):
+    with pytest.raises(ConfigError, match="mission.max_mission_time_s = .*: expected a number > 0"):
         MissionConfig(max_mission_time_s=value)
 
 
-def _tight_budget(monkeypatch, **budget) -> None:
-    """``legocli run`` with a mission budget of ``budget`` (until the CLI can set config values)."""
-    real = runner.make_config
-
-    def make_config(*args, **kwargs):
-        cfg = real(*args, **kwargs)
-        return cfg.replace(mission=dataclasses.replace(cfg.mission, **budget))
-
-    monkeypatch.setattr(runner, "make_config", make_config)
+def test_budget_from_the_command_line_is_checked(tmp_path):
+    result = CliRunner().invoke(cli, ["run", "--set", "mission.max_wall_time_s=0", "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and "mission.max_wall_time_s" in lines[0], result.output
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.slow
-def test_run_out_of_wall_clock_time_exits_1_with_every_output(tmp_path, monkeypatch):
-    _tight_budget(monkeypatch, max_wall_time_s=0.5)
+def test_run_out_of_wall_clock_time_exits_1_with_every_output(tmp_path):
     out = tmp_path / "out"
+    args = ["run", "--assignment", "3", "--seed", "0", "--set", "mission.max_wall_time_s=0.5", "--out", str(out)]
     t0 = time.perf_counter()
-    result = CliRunner().invoke(cli, ["run", "--assignment", "3", "--seed", "0", "--out", str(out), "--quiet"])
+    result = CliRunner().invoke(cli, [*args, "--quiet"])
     assert result.exit_code == 1, result.output
     assert time.perf_counter() - t0 < 60.0
     assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUTS)

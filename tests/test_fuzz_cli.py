@@ -4,6 +4,8 @@ Never a traceback, and exit 2 comes with exactly one line ``legocli: error: ...`
 Nothing is simulated: world generation, the episode and the sweep loop are stubs (the flags, files
 and folders are checked for real), and the traces given to replay are all broken ones. Everything
 is written under a temporary folder, which is also the working directory and the checkout root.
+The one exception, :func:`test_real_runs_on_random_worlds_end_in_time`, runs the real ``legocli
+run`` on random world files, each in its own process with a tight time budget.
 """
 
 import json
@@ -199,20 +201,6 @@ def test_every_command_has_typed_failures_for_nothing_but_garbage(sandbox, comma
 
 # --- real runs on random worlds, on a clock ------------------------------------------------
 
-_TIGHT_RUN = """
-import dataclasses, sys
-import legocli.mission.runner as runner
-real = runner.make_config
-def make_config(*args, **kwargs):
-    cfg = real(*args, **kwargs)
-    budget = dict(max_wall_time_s=float(sys.argv[1]), max_mission_time_s=float(sys.argv[2]))
-    return cfg.replace(mission=dataclasses.replace(cfg.mission, **budget))
-runner.make_config = make_config
-from legocli.cli import cli
-cli(sys.argv[3:], prog_name="legocli")
-"""
-"""``legocli run`` with a tight time budget (wall-clock, simulated), until the CLI can set config values."""
-
 
 @pytest.mark.slow
 def test_real_runs_on_random_worlds_end_in_time(tmp_path):
@@ -254,8 +242,9 @@ def test_real_runs_on_random_worlds_end_in_time(tmp_path):
         case.mkdir()
         (case / "w.json").write_text(json.dumps(data))
         args = ["run", "--assignment", str(assignment), "--world", "w.json", "--out", "out", "--quiet"]
+        args += ["--set", "mission.max_wall_time_s=2", "--set", "mission.max_mission_time_s=30"]
         done = subprocess.run(
-            [sys.executable, "-c", _TIGHT_RUN, "2", "30", *args], cwd=case, capture_output=True, text=True, timeout=120
+            [sys.executable, "-m", "legocli", *args], cwd=case, capture_output=True, text=True, timeout=120
         )
         assert done.returncode in (0, 1, 2), (done.returncode, done.stderr)
         assert "Traceback" not in done.stderr + done.stdout, done.stderr
