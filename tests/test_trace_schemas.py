@@ -11,8 +11,8 @@ import pytest
 from mcap.reader import make_reader
 from trace_synth import write_synthetic_trace
 
+from legocli.trace.channels import CAMERA_TOPICS, TOPIC_SCHEMAS
 from legocli.trace.schemas import SCHEMAS
-from legocli.trace.writer import CAMERA_TOPICS, TOPIC_SCHEMAS
 
 
 def _strict(schema):

@@ -28,7 +28,9 @@ from types import SimpleNamespace
 from typing import Any
 
 from legocli.config import ROBOT_URDF, Config
-from legocli.trace.recorder import CAMERAS, Recorder, SampleClock
+from legocli.trace.channels import CAMERAS
+from legocli.trace.recorder import Recorder
+from legocli.trace.sampling import SampleClock
 
 BATCH = 64
 """Calls pickled and sent together."""

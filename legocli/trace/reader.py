@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from legocli.errors import TraceFormatError
-from legocli.trace.writer import FORMAT_NAME, FORMAT_VERSION, METADATA_NAME, TOPIC_SCHEMAS
+from legocli.trace.channels import TOPIC_SCHEMAS
+from legocli.trace.writer import FORMAT_NAME, FORMAT_VERSION, METADATA_NAME
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 """The 8 bytes that start and end every MCAP file."""

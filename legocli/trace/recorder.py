@@ -13,7 +13,6 @@ every look and the planned paths.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -21,70 +20,21 @@ from typing import Any
 import numpy as np
 
 from legocli import __version__
-from legocli.catalog import brick
 from legocli.config import ROBOT_URDF, Config
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec, world_to_json
-from legocli.geometry.transforms import quat_from_yaw, quat_multiply, quat_rotate
+from legocli.geometry.transforms import quat_multiply, quat_rotate
 from legocli.trace import messages as msg
+from legocli.trace.channels import CAMERAS
+from legocli.trace.sampling import BrickTracker, RawSample, SampleClock
+from legocli.trace.scene_entities import brick_frame, estimate_entity, map_entities, plan_entity
 from legocli.trace.state import JointTree, KinematicState, joint_frames
 from legocli.trace.writer import TraceWriter
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
-BRICK_MOVED_M = 1e-4
-"""A brick whose pose changed by more than this (metres, or quaternion units) gets a new ``/tf``."""
 SAMPLE_BATCH = 64
 """State samples buffered before they are converted and written together."""
-CAMERAS = ("upper", "lower")
-"""The robot's cameras: ``LookResult.<name>_rgb`` images, ``<name>_camera_link`` optical frames."""
-
-_AREA_RGBA = (0.2, 0.45, 1.0, 0.35)
-_BASKET_RGBA = (0.2, 0.8, 0.3, 0.35)
-_EDGE_RGBA = (0.6, 0.6, 0.6, 1.0)
-_LABEL_RGBA = (1.0, 1.0, 1.0, 1.0)
-_ESTIMATE_RGBA = (1.0, 0.55, 0.0, 0.6)
-_PLAN_RGBA = (1.0, 0.9, 0.1, 1.0)
-
-
-class SampleClock:
-    """When the trace's state samples fall: on multiples of ``1 / rate_hz`` of simulated time."""
-
-    def __init__(self, rate_hz: float) -> None:
-        self.rate_hz = rate_hz
-        self._next = 0
-        self._next_s = 0.0
-
-    def due(self, time_s: float) -> bool:
-        """Whether a sample is due at ``time_s``."""
-        return math.floor(time_s * self.rate_hz + 1e-6) >= self._next
-
-    def taken(self, time_s: float) -> None:
-        """A sample was taken at ``time_s``: the next one is due at the next multiple."""
-        self._next = math.floor(time_s * self.rate_hz + 1e-6) + 1
-        # Slightly early, so that due() has the last word at the boundary.
-        self._next_s = (self._next - 1e-5) / self.rate_hz
-
-    def take(self, time_s: float) -> bool:
-        """:meth:`due`, and :meth:`taken` when it is; cheap when it is not (called every control step)."""
-        if time_s < self._next_s or not self.due(time_s):
-            return False
-        self.taken(time_s)
-        return True
-
-
-class _Raw:
-    """One sample as ``StateCapture.read`` gives it (converted with the rest of its batch)."""
-
-    __slots__ = ("com_position", "com_xyzw", "joints", "changed")
-
-    def __init__(self, reading: tuple) -> None:
-        self.com_position, self.com_xyzw, self.joints, self.changed = reading
-
-
-def brick_frame(index: int) -> str:
-    """``/tf`` frame name of brick ``index`` (its URDF frame: centre of the bottom face)."""
-    return f"brick_{index}"
 
 
 def kpi_record(summary: Mapping[str, Any], wall_clock_fields: Iterable[str] = WALL_CLOCK_FIELDS) -> dict[str, Any]:
@@ -141,8 +91,7 @@ class Recorder:
         self._capture_read = getattr(capture, "read", None)
         self._clock = SampleClock(cfg.trace.tf_rate_hz)
         self._plans = 0
-        self._last_bricks: np.ndarray | None = None
-        self._last_brick_source: object = None
+        self._bricks_written = BrickTracker()
         self._brick_encoders: dict[tuple[int, ...], msg.TfEncoder] = {}
         self._pending: list[tuple[int, KinematicState, Sequence[float]]] = []
         self._joint_frames = joint_frames(urdf_path)
@@ -160,7 +109,7 @@ class Recorder:
             metadata["cell"] = dict(cell)
         attachments = {"map.txt": map_text.encode("utf-8"), "world.json": world_to_json(world).encode("utf-8")}
         self.writer = TraceWriter(path, metadata, attachments)
-        self._write_map(map_spec, world)
+        self.writer.scene(0.0, map_entities(map_spec, world, cfg.baskets))
         if world.bricks:
             self._bricks(
                 0,
@@ -191,12 +140,12 @@ class Recorder:
         if read is None:
             self.on_state(time_s, self._capture(loop.scene), est)
             return
-        self._queue(time_s, _Raw(read(loop.scene)), est)
+        self._queue(time_s, RawSample(read(loop.scene)), est)
 
     def on_raw(self, time_s: float, reading: tuple, est_pose: Sequence[float]) -> None:
         """Record one sample given as ``StateCapture.read`` returns it (needs ``capture`` for its
         ``joint_names`` and ``base_offset``; used by :mod:`legocli.trace.process`)."""
-        self._queue(time_s, _Raw(reading), est_pose)
+        self._queue(time_s, RawSample(reading), est_pose)
 
     def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
         """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate).
@@ -218,7 +167,7 @@ class Recorder:
             self._flush()
 
     def _names(self, sample) -> tuple[str, ...]:
-        return self._capture.joint_names if isinstance(sample, _Raw) else sample.joint_names
+        return self._capture.joint_names if isinstance(sample, RawSample) else sample.joint_names
 
     def _flush(self) -> None:
         pending, self._pending = self._pending, []
@@ -234,7 +183,7 @@ class Recorder:
     def _write_samples(self, samples: list, names: tuple[str, ...]) -> None:
         times = [t for t, _, _ in samples]
         items = [s for _, s, _ in samples]
-        if isinstance(items[0], _Raw):
+        if isinstance(items[0], RawSample):
             base_p, base_q, positions = self._raw_arrays(items, len(names))
         else:
             positions = np.array([s.joint_positions for s in items], dtype=float).reshape(len(items), len(names))
@@ -259,10 +208,10 @@ class Recorder:
         for k, t in enumerate(times):
             item = items[k]
             frames = tf[k]
-            if isinstance(item, _Raw):
-                moved = self._moved_rows(item.changed)
+            if isinstance(item, RawSample):
+                moved = self._bricks_written.moved_rows(item.changed)
             elif item.brick_positions_m is not None and item.brick_quats_xyzw is not None:
-                moved = self._moved_arrays(item.brick_positions_m, item.brick_quats_xyzw)
+                moved = self._bricks_written.moved_arrays(item.brick_positions_m, item.brick_quats_xyzw)
             else:
                 moved = None
             if moved:
@@ -284,38 +233,9 @@ class Recorder:
 
     def _bricks(self, time_ns: int, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> None:
         """``/tf`` of the bricks that moved since they were last written, as a message of its own."""
-        moved = self._moved_arrays(positions_m, quats_xyzw)
+        moved = self._bricks_written.moved_arrays(positions_m, quats_xyzw)
         if moved:
             self.writer.write_encoded("/tf", time_ns, self._brick_message(time_ns, moved))
-
-    def _moved_arrays(self, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> list[tuple[int, list[float]]]:
-        """``(index, pose row)`` of the bricks in whole (B, 3) and (B, 4) arrays that moved."""
-        # A capture that found every brick at rest hands back the very arrays it gave last time.
-        if positions_m is self._last_brick_source:
-            return []
-        self._last_brick_source = positions_m
-        data = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
-        last = self._last_bricks
-        if last is None or last.shape != data.shape:
-            self._last_bricks = data.copy()
-            return list(enumerate(data.tolist()))
-        moved = np.flatnonzero(np.abs(data - last).max(axis=1) > BRICK_MOVED_M)
-        last[moved] = data[moved]
-        return [(int(i), data[i].tolist()) for i in moved]
-
-    def _moved_rows(self, changed: list) -> list[tuple[int, list[float]]]:
-        """``(index, pose row)`` of the bricks among ``(index, (position, xyzw))`` readings that moved."""
-        last = self._last_bricks
-        moved = []
-        for k, (p, q) in changed:
-            if last is None or k >= len(last):
-                continue  # bricks unknown to the trace's world
-            row = [*p, *q]
-            before = last[k].tolist()
-            if any(abs(a - b) > BRICK_MOVED_M for a, b in zip(row, before, strict=True)):
-                last[k] = row
-                moved.append((k, row))
-        return moved
 
     def _brick_message(self, time_ns: int, moved: list[tuple[int, list[float]]]) -> bytes:
         """Encoded ``world -> brick_<i>`` transforms of ``(index, pose row)`` pairs."""
@@ -350,30 +270,13 @@ class Recorder:
             frame = f"{name}_camera_link"
             self.writer.calibration(time_s, name, K, cam.width_px, cam.height_px, frame)
             self.writer.image(time_s, name, getattr(look, f"{name}_rgb"), self.cfg.trace.image_format, frame)
-        t = msg.ns_of(time_s)
-        cubes, texts = [], []
-        for s in look.seen:
-            b = brick(s.class_index)
-            x, y = s.xy_world_m
-            cubes.append(msg.cube((x, y, b.height_m / 2), quat_from_yaw(s.yaw_rad), b.size_m, _ESTIMATE_RGBA))
-            texts.append(msg.text((x, y, b.height_m + 0.08), f"{b.name} ({s.confidence:.2f})", _ESTIMATE_RGBA, 0.05))
-        ent = msg.entity(
-            t, f"estimate/area{area}", cubes=cubes, texts=texts, metadata={"area": str(area), "kind": "estimate"}
-        )
-        self.writer.scene(time_s, [ent])
+        self.writer.scene(time_s, [estimate_entity(msg.ns_of(time_s), area, look.seen)])
 
     def on_plan(self, time_s: float, waypoints_xy: Sequence[Sequence[float]]) -> None:
         """A planned base path (world x, y waypoints, m) as a line on ``/scene`` (id ``plan/<n>``)."""
         self._flush()
-        points = [(float(p[0]), float(p[1]), 0.02) for p in waypoints_xy]
-        ent = msg.entity(
-            msg.ns_of(time_s),
-            f"plan/{self._plans}",
-            lines=[msg.line(points, _PLAN_RGBA, 0.03, msg.LINE_STRIP)],
-            metadata={"kind": "plan"},
-        )
+        self.writer.scene(time_s, [plan_entity(msg.ns_of(time_s), self._plans, waypoints_xy)])
         self._plans += 1
-        self.writer.scene(time_s, [ent])
 
     def finish(
         self,
@@ -410,45 +313,3 @@ class Recorder:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-    # --- static scene -----------------------------------------------------------------------
-    def _write_map(self, map_spec: MapSpec, world: WorldSpec) -> None:
-        r = world.area_radius_m
-        areas = [msg.cylinder((x, y, 0.001), (2 * r, 2 * r, 0.002), _AREA_RGBA) for x, y in map_spec.areas_xy]
-        area_labels = [
-            msg.text((x, y, 0.3), f"area {k}", _LABEL_RGBA) for k, (x, y) in enumerate(map_spec.areas_xy, start=1)
-        ]
-        b = self.cfg.baskets
-        size = (2 * b.outer_half_size_m,) * 2 + (b.wall_height_m,)
-        baskets = [msg.cube((x, y, size[2] / 2), (0, 0, 0, 1), size, _BASKET_RGBA) for x, y in map_spec.baskets_xy]
-        basket_labels = [
-            msg.text((x, y, 0.35), f"basket {c}: {brick(c).name}", _LABEL_RGBA, 0.08)
-            for c, (x, y) in enumerate(map_spec.baskets_xy)
-        ]
-        nodes = map_spec.nodes_xy
-        edge_points = [(*nodes[n], 0.005) for edge in map_spec.edges for n in edge]
-        entities = [
-            msg.entity(0, "map/areas", cylinders=areas, texts=area_labels, metadata={"kind": "map"}),
-            msg.entity(0, "map/baskets", cubes=baskets, texts=basket_labels, metadata={"kind": "map"}),
-            msg.entity(
-                0,
-                "map/graph",
-                lines=[msg.line(edge_points, _EDGE_RGBA, 0.015, msg.LINE_LIST)],
-                spheres=[msg.sphere((*map_spec.start_xy, 0.05), 0.1, _LABEL_RGBA)],
-                metadata={"kind": "map"},
-            ),
-        ]
-        for i, b in enumerate(world.bricks):
-            spec = brick(b.brick_class)
-            box = msg.cube((0.0, 0.0, spec.height_m / 2), (0, 0, 0, 1), spec.size_m, b.colour_rgba)
-            entities.append(
-                msg.entity(
-                    0,
-                    f"brick/{i}",
-                    brick_frame(i),
-                    frame_locked=True,
-                    cubes=[box],
-                    metadata={"kind": "brick", "class": str(b.brick_class), "name": spec.name},
-                )
-            )
-        self.writer.scene(0.0, entities)

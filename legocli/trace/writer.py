@@ -18,7 +18,15 @@ from typing import Any
 import numpy as np
 
 from legocli.trace import messages as msg
-from legocli.trace.schemas import LOG_LEVELS, SCHEMAS
+from legocli.trace.channels import (
+    CAMERA_TOPICS,
+    MESSAGE_ENCODING,
+    SCHEMA_ENCODING,
+    TOPIC_SCHEMAS,
+    camera_topic,
+    schema_data,
+)
+from legocli.trace.schemas import LOG_LEVELS
 
 FORMAT_NAME = "legocli-trace"
 """Value of the ``format`` key of the trace's ``legocli`` metadata record."""
@@ -27,26 +35,8 @@ FORMAT_VERSION = "1"
 METADATA_NAME = "legocli"
 """Name of the MCAP metadata record describing the run."""
 
-TOPIC_SCHEMAS = {
-    "/tf": "foxglove.FrameTransforms",
-    "/scene": "foxglove.SceneUpdate",
-    "/events": "foxglove.Log",
-    "/joint_states": "foxglove.JointStates",
-    "/base/pose": "foxglove.PoseInFrame",
-    "/kpi": "legocli.Kpi",
-}
-"""The fixed topics of every trace and their schema names."""
-CAMERA_TOPICS = {"image": "foxglove.CompressedImage", "calibration": "foxglove.CameraCalibration"}
-"""Per-camera topics ``/camera/<name>/<kind>`` and their schema names."""
 IMAGE_FORMATS = {"png": ".png", "jpeg": ".jpg"}
 """Image formats Foxglove decodes and OpenCV encodes, with OpenCV's extension."""
-
-
-def camera_topic(camera: str, kind: str) -> str:
-    """Topic of a camera's images (``kind`` "image") or calibration (``kind`` "calibration")."""
-    if kind not in CAMERA_TOPICS:
-        raise ValueError(f"camera topic kind must be one of {sorted(CAMERA_TOPICS)}, got {kind!r}")
-    return f"/camera/{camera}/{kind}"
 
 
 class TraceWriter:
@@ -94,10 +84,10 @@ class TraceWriter:
         if topic not in self._channels:
             if schema_name not in self._schema_ids:
                 self._schema_ids[schema_name] = self._mcap.register_schema(
-                    name=schema_name, encoding="jsonschema", data=msg.dumps(SCHEMAS[schema_name])
+                    name=schema_name, encoding=SCHEMA_ENCODING, data=schema_data(schema_name)
                 )
             self._channels[topic] = self._mcap.register_channel(
-                topic=topic, message_encoding="json", schema_id=self._schema_ids[schema_name]
+                topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=self._schema_ids[schema_name]
             )
         return self._channels[topic]
 

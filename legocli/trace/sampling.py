@@ -1,0 +1,90 @@
+"""When the trace samples the run's state, and which bricks moved since they were last written.
+
+Plain arithmetic on simulated time and pose arrays; no simulator, no file.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+BRICK_MOVED_M = 1e-4
+"""A brick whose pose changed by more than this (metres, or quaternion units) gets a new ``/tf``."""
+
+
+class SampleClock:
+    """When the trace's state samples fall: on multiples of ``1 / rate_hz`` of simulated time."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.rate_hz = rate_hz
+        self._next = 0
+        self._next_s = 0.0
+
+    def due(self, time_s: float) -> bool:
+        """Whether a sample is due at ``time_s``."""
+        return math.floor(time_s * self.rate_hz + 1e-6) >= self._next
+
+    def taken(self, time_s: float) -> None:
+        """A sample was taken at ``time_s``: the next one is due at the next multiple."""
+        self._next = math.floor(time_s * self.rate_hz + 1e-6) + 1
+        # Slightly early, so that due() has the last word at the boundary.
+        self._next_s = (self._next - 1e-5) / self.rate_hz
+
+    def take(self, time_s: float) -> bool:
+        """:meth:`due`, and :meth:`taken` when it is; cheap when it is not (called every control step)."""
+        if time_s < self._next_s or not self.due(time_s):
+            return False
+        self.taken(time_s)
+        return True
+
+
+class RawSample:
+    """One sample as ``StateCapture.read`` gives it (converted with the rest of its batch)."""
+
+    __slots__ = ("com_position", "com_xyzw", "joints", "changed")
+
+    def __init__(self, reading: tuple) -> None:
+        self.com_position, self.com_xyzw, self.joints, self.changed = reading
+
+
+class BrickTracker:
+    """The bricks' last written poses, and which of them moved by more than :data:`BRICK_MOVED_M` since."""
+
+    def __init__(self) -> None:
+        self._last: np.ndarray | None = None
+        self._last_source: object = None
+
+    @property
+    def poses(self) -> np.ndarray | None:
+        """(B, 7) position + xyzw of every brick as last written, or None before the first."""
+        return self._last
+
+    def moved_arrays(self, positions_m: np.ndarray, quats_xyzw: np.ndarray) -> list[tuple[int, list[float]]]:
+        """``(index, pose row)`` of the bricks in whole (B, 3) and (B, 4) arrays that moved."""
+        # A capture that found every brick at rest hands back the very arrays it gave last time.
+        if positions_m is self._last_source:
+            return []
+        self._last_source = positions_m
+        data = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
+        last = self._last
+        if last is None or last.shape != data.shape:
+            self._last = data.copy()
+            return list(enumerate(data.tolist()))
+        moved = np.flatnonzero(np.abs(data - last).max(axis=1) > BRICK_MOVED_M)
+        last[moved] = data[moved]
+        return [(int(i), data[i].tolist()) for i in moved]
+
+    def moved_rows(self, changed: list) -> list[tuple[int, list[float]]]:
+        """``(index, pose row)`` of the bricks among ``(index, (position, xyzw))`` readings that moved."""
+        last = self._last
+        moved = []
+        for k, (p, q) in changed:
+            if last is None or k >= len(last):
+                continue  # bricks unknown to the trace's world
+            row = [*p, *q]
+            before = last[k].tolist()
+            if any(abs(a - b) > BRICK_MOVED_M for a, b in zip(row, before, strict=True)):
+                last[k] = row
+                moved.append((k, row))
+        return moved
