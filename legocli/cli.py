@@ -141,6 +141,32 @@ def cli() -> None:
     is_flag=True,
     help="Overwrite an output folder that holds a different run (another seed, assignment, map or config).",
 )
+@click.option(
+    "--live",
+    is_flag=True,
+    help="Serve the run over the Foxglove WebSocket protocol on 127.0.0.1 while it runs (Foxglove: Open "
+    "connection, ws://127.0.0.1:PORT), with the trace's topics. Needs the foxglove-sdk package "
+    "(pip install 'legocli[live]').",
+)
+@click.option(
+    "--port",
+    type=click.IntRange(1, 65535),
+    default=None,
+    help="TCP port of --live  [default: 8765]",
+)
+@click.option(
+    "--gui",
+    is_flag=True,
+    help="Show the run in PyBullet's window, its camera following the robot; "
+    "the space bar pauses and resumes. Needs a display.",
+)
+@click.option(
+    "--speed",
+    type=click.FloatRange(0.0, 1000.0),
+    default=None,
+    help="Pace of a --live or --gui run: simulated seconds per second of wall-clock time; 0 runs as fast "
+    "as it can  [default: 1]",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def run(
     assignment: int,
@@ -155,6 +181,10 @@ def run(
     config_files: tuple[Path, ...],
     sets: tuple[str, ...],
     force: bool,
+    live: bool,
+    port: int | None,
+    gui: bool,
+    speed: float | None,
     quiet: bool,
 ) -> None:
     """Run one episode of the mission and write its outputs.
@@ -163,6 +193,9 @@ def run(
     simulated, ground truth) and summary.json (times, per-brick errors, stop-pose errors, KPIs) to
     the output folder, then prints the KPI table. Exit code 0 when every area was visited and
     every brick reported, 1 when the mission ran but did not finish its work, 2 for bad input.
+
+    --live and --gui watch the run as it happens (paced by --speed); the outputs are the same as
+    without them.
     """
     from rich.console import Console
 
@@ -172,7 +205,9 @@ def run(
     from legocli.mission.outdir import check_writable_folder
     from legocli.mission.outputs import command_line
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
+    from legocli.mission.watch import open_watch
 
+    watch = None
     try:
         base = make_config(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
@@ -180,16 +215,23 @@ def run(
         cfg, overrides = load_config(base, config_files, sets)
         out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
+        console = Console(stderr=True, quiet=quiet)
+        watch = open_watch(live, port, gui, speed)  # a busy port or no display fails at once too
+        if watch is not None and watch.live is not None:
+            console.print(f"live: {watch.live.url} (Foxglove: Open connection → Foxglove WebSocket)")
         inputs = load_inputs(cfg, seed, map_path, world_path)
         prepare_out_dir(cfg, inputs, out, force)
-        console = Console(stderr=True, quiet=quiet)
         with console.status(f"assignment {assignment}, seed {seed}: simulating…"):
             try:
-                summary = run_episode(cfg, inputs, out, command_line(), overrides)
+                watching = {} if watch is None else {"watch": watch}  # a plain run calls it as it always has
+                summary = run_episode(cfg, inputs, out, command_line(), overrides, **watching)
             except OSError as err:
                 raise OutputError(f"--out {out}: cannot write the outputs ({err.strerror or err})") from None
     except LegoError as err:
         fail(err)
+    finally:
+        if watch is not None:
+            watch.close()
     if not quiet:
         from legocli.formats.tables import bricks_table, kpi_table
 

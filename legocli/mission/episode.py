@@ -38,10 +38,15 @@ class Episode:
         map_spec: the map.
         world: the settled world (bricks with their true poses).
         seed: the run's seed; the episode's noise comes from its episode stream.
+        recorder_factory: ``scene -> observer`` (the trace, a live view), attached once the scene exists.
+        gui: simulate in PyBullet's window (see :mod:`legocli.sim.gui`).
     """
 
-    def __init__(self, cfg: Config, map_spec: MapSpec, world: WorldSpec, seed: int, recorder_factory=None) -> None:
+    def __init__(
+        self, cfg: Config, map_spec: MapSpec, world: WorldSpec, seed: int, recorder_factory=None, gui: bool = False
+    ) -> None:
         self.cfg = cfg
+        self.gui = gui
         self.recorder_factory = recorder_factory
         self.recorder = None
         self._pick_views: dict[int, Seen] = {}
@@ -63,7 +68,7 @@ class Episode:
         """Build the scene, run the mission, and return the (unscored) result."""
         t_setup = time.perf_counter()
         cfg = self.cfg
-        with Scene(cfg, self.world.bricks) as scene:
+        with Scene(cfg, self.world.bricks, gui=self.gui) as scene:
             if cfg.mission.assignment >= 2:
                 scene.add_baskets(self.map.baskets_xy)
             sx, sy = self.map.start_xy

@@ -109,6 +109,7 @@ def run_episode(
     command: str,
     overrides: Mapping[str, Any] | None = None,
     cell: Mapping[str, Any] | None = None,
+    watch=None,
 ) -> dict:
     """Simulate one episode and write its folder; returns the summary (as in summary.json).
 
@@ -118,6 +119,8 @@ def run_episode(
     Args:
         overrides: ``{key: value}`` the config files and ``--set`` gave, recorded with the config.
         cell: a sweep cell's ``{"index", "overrides"}``, recorded when given.
+        watch: a :class:`~legocli.mission.watch.Watch` (live server, window, pacing) or None; it
+            observes the run, which gives the same outputs with it or without.
     """
     from legocli.mission.episode import Episode
     from legocli.mission.outputs import build_summary, write_run
@@ -145,12 +148,17 @@ def run_episode(
                 capture=StateCapture(scene),
                 overrides=overrides,
                 cell=cell,
+                tap=None if watch is None else watch.tap,
             )
             recorders.append(rec)
             return rec
 
+    if watch is not None:
+        factory = watch.factory(factory)
+
     try:
-        result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed, recorder_factory=factory).run()
+        gui = watch is not None and watch.options.gui
+        result = Episode(cfg, inputs.map_spec, inputs.world, inputs.seed, recorder_factory=factory, gui=gui).run()
         summary = build_summary(result, inputs.world, cfg, inputs.map_path, command, overrides, cell)
         for rec in recorders:
             rec.finish(summary, result.final_bricks)

@@ -39,11 +39,18 @@ class Scene:
         cfg: run configuration (physics time step, solver iterations, sleeping).
         bricks: placements with ``brick_class``, ``position_m``, ``orientation_xyzw`` and
             ``colour_rgba`` attributes (see ``formats.world.BrickPlacement``).
+        gui: show the scene in PyBullet's window (``pybullet.GUI``, see :mod:`legocli.sim.gui`)
+            instead of simulating it without one (``DIRECT``); the physics is the same.
     """
 
-    def __init__(self, cfg: Config, bricks: Sequence) -> None:
+    def __init__(self, cfg: Config, bricks: Sequence, gui: bool = False) -> None:
         self.cfg = cfg
-        self.client = pb.connect(pb.DIRECT)
+        if gui:
+            from legocli.sim.gui import connect
+
+            self.client = connect()
+        else:
+            self.client = pb.connect(pb.DIRECT)
         c = self.client
         pb.setGravity(0, 0, -9.81, physicsClientId=c)
         pb.setPhysicsEngineParameter(

@@ -218,8 +218,14 @@ class RecorderProcess:
         self.close()
 
 
-def open_recorder(path: str | Path, cfg: Config, *, capture, **params):
-    """A :class:`RecorderProcess` when a child may be started, else an in-process :class:`Recorder`."""
+def open_recorder(path: str | Path, cfg: Config, *, capture, tap=None, **params):
+    """A :class:`RecorderProcess` when a child may be started, else an in-process :class:`Recorder`.
+
+    With a ``tap`` (the live server's ``publish``), the recorder runs in this process and writes
+    every sample as it is taken: the tap must see the messages here, and when they happen.
+    """
+    if tap is not None:
+        return Recorder(path, cfg, capture=capture, tap=tap, batch=1, **params)
     if can_start_child():
         return RecorderProcess(path, cfg, capture=capture, **params)
     return Recorder(path, cfg, capture=capture, **params)

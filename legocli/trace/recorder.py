@@ -66,6 +66,9 @@ class Recorder:
         urdf_path: the robot's URDF, whose joints give the links' ``/tf`` transforms.
         overrides: ``{key: value}`` the config files and ``--set`` gave (recorded as metadata).
         cell: the sweep cell of the run (``{"index", "overrides"}``), or None (recorded when given).
+        tap: sees every message written (see :class:`~legocli.trace.writer.TraceWriter`).
+        batch: state samples converted and written together; 1 writes each as it is taken (a live
+            view needs them then).
 
     ``cfg.trace`` (a positive rate, a known image format) was checked when the config was built.
     """
@@ -85,7 +88,12 @@ class Recorder:
         urdf_path: str | Path = ROBOT_URDF,
         overrides: Mapping[str, Any] | None = None,
         cell: Mapping[str, Any] | None = None,
+        tap: Callable[[str, int, bytes], None] | None = None,
+        batch: int = SAMPLE_BATCH,
     ) -> None:
+        if batch < 1:
+            raise ValueError(f"batch must be at least 1, got {batch!r}")
+        self._batch = batch
         self.cfg = cfg
         self._capture = capture
         self._capture_read = getattr(capture, "read", None)
@@ -108,7 +116,7 @@ class Recorder:
         if cell is not None:
             metadata["cell"] = dict(cell)
         attachments = {"map.txt": map_text.encode("utf-8"), "world.json": world_to_json(world).encode("utf-8")}
-        self.writer = TraceWriter(path, metadata, attachments)
+        self.writer = TraceWriter(path, metadata, attachments, tap=tap)
         self.writer.scene(0.0, map_entities(map_spec, world, cfg.baskets))
         if world.bricks:
             self._bricks(
@@ -163,7 +171,7 @@ class Recorder:
     def _queue(self, time_s: float, sample, est_pose: Sequence[float]) -> None:
         self._clock.taken(time_s)
         self._pending.append((msg.ns_of(time_s), sample, est_pose))
-        if len(self._pending) >= SAMPLE_BATCH:
+        if len(self._pending) >= self._batch:
             self._flush()
 
     def _names(self, sample) -> tuple[str, ...]:

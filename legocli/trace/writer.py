@@ -11,7 +11,7 @@ registered when the file is opened, so even a run that stops early leaves a trac
 from __future__ import annotations
 
 import base64
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,8 @@ class TraceWriter:
             strings are stored as JSON. ``format`` and ``format_version`` are added.
         attachments: files stored whole in the trace, by name (e.g. ``map.txt``, ``world.json``).
         chunk_size_bytes: uncompressed size of a chunk before it is compressed and written.
+        tap: called with ``(topic, time_ns, data)`` of every message written (e.g. the live server's
+            ``publish``); it sees the very bytes the file gets.
     """
 
     def __init__(
@@ -56,6 +58,7 @@ class TraceWriter:
         metadata: Mapping[str, Any],
         attachments: Mapping[str, bytes],
         chunk_size_bytes: int = 1 << 20,
+        tap: Callable[[str, int, bytes], None] | None = None,
     ) -> None:
         from legocli.trace.mcapfile import LeanMcapWriter
 
@@ -69,6 +72,7 @@ class TraceWriter:
         self._joints: msg.JointStatesEncoder | None = None
         self._pose = msg.PoseEncoder("world")
         self._closed = False
+        self._tap = tap
         self.last_time_ns = 0
         for name, data in attachments.items():
             media = "application/json" if name.endswith(".json") else "text/plain"
@@ -101,6 +105,8 @@ class TraceWriter:
         self._mcap.add_message(channel, time_ns, data, time_ns)
         if time_ns > self.last_time_ns:
             self.last_time_ns = time_ns
+        if self._tap is not None:
+            self._tap(topic, time_ns, data)
 
     def write_encoded(self, topic: str, time_ns: int, data: bytes) -> None:
         """Write a message already encoded (by an encoder of this writer) on one of the fixed topics."""
