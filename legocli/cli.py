@@ -344,6 +344,41 @@ def config_show(
     click.echo(dump_toml(cfg, explain, header=header), nl=False)
 
 
+@cli.command()
+@click.option(
+    "--output",
+    "-o",
+    "out_file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    required=True,
+    help="Layout file to write (JSON), e.g. legocli-layout.json.",
+)
+def layout(out_file: Path) -> None:
+    """Write a Foxglove layout for legocli's traces and live runs.
+
+    A 3D panel following the robot with the map and bricks, both camera images, the event log, and
+    plots of the base's pose error and the arm's joints. In Foxglove: Layouts -> Import from file,
+    then open a trace.mcap, or Open connection -> ws://127.0.0.1:8765 for `legocli run --live`.
+    """
+    from legocli.errors import OutputError
+    from legocli.formats.atomic import write_json_atomic
+    from legocli.mission.outdir import check_writable_folder
+    from legocli.trace.layout import layout as foxglove_layout
+
+    try:
+        if out_file.name in ("", ".", ".."):
+            raise OutputError(f"--output {str(out_file)!r}: expected the name of a file to write")
+        check_writable_folder(out_file.parent, f"--output {out_file}: its folder")
+        try:
+            out_file.parent.mkdir(parents=True, exist_ok=True)
+            write_json_atomic(out_file, foxglove_layout())
+        except OSError as err:
+            raise OutputError(f"--output {out_file}: cannot write the file ({err.strerror or err})") from None
+    except LegoError as err:
+        fail(err)
+    click.echo(f"wrote {out_file} (Foxglove: Layouts -> Import from file)")
+
+
 def main() -> None:
     """Console-script entry point."""
     cli(prog_name="legocli")

@@ -154,7 +154,7 @@ def run_episode(
             return rec
 
     if watch is not None:
-        factory = watch.factory(factory)
+        factory = watch.factory(factory, inputs.map_spec, inputs.world.area_radius_m)
 
     try:
         gui = watch is not None and watch.options.gui

@@ -143,8 +143,10 @@ class Watch:
         """What the trace writer hands every message to (the live server's ``publish``), or None."""
         return None if self.live is None else self.live.publish
 
-    def factory(self, trace_factory: Callable | None) -> Callable:
+    def factory(self, trace_factory: Callable | None, map_spec=None, area_radius_m: float = 0.0) -> Callable:
         """The episode's ``recorder_factory``: the trace's (None when the trace is off), then the watchers.
+
+        ``map_spec`` and ``area_radius_m``: the run's map, outlined in the window.
 
         Raises:
             ConfigError: a live view of a run whose trace is turned off (the live server sends the trace).
@@ -154,16 +156,20 @@ class Watch:
 
         def factory(scene):
             members = [] if trace_factory is None else [trace_factory(scene)]
-            return Observers(members + self.observers(scene))
+            return Observers(members + self.observers(scene, map_spec, area_radius_m))
 
         return factory
 
-    def observers(self, scene) -> list:
+    def observers(self, scene, map_spec=None, area_radius_m: float = 0.0) -> list:
         """The observers to attach to a run on ``scene`` besides the trace: the window's view, pacing."""
         members: list = []
         pacer = Pacer(self.options.speed) if self.options.active and self.options.speed > 0 else None
         if self.options.gui:
-            from legocli.sim.gui import GuiView
+            from legocli.sim.gui import GuiView, draw_map
+
+            if map_spec is not None:
+                baskets = map_spec.baskets_xy if getattr(scene, "baskets", None) else []
+                draw_map(scene.client, map_spec.areas_xy, area_radius_m, baskets)
 
             members.append(GuiView(scene.client, scene.robot.body, on_resume=pacer.shift if pacer else None))
         if pacer is not None:

@@ -25,9 +25,13 @@ from legocli.errors import LegoError
 
 WINDOW_OPTIONS = "--width=1280 --height=800"
 """PyBullet GUI window size."""
-FOLLOW_DISTANCE_M = 3.5
+FOLLOW_DISTANCE_M = 3.0
 FOLLOW_YAW_DEG = 30.0
-FOLLOW_PITCH_DEG = -35.0
+FOLLOW_PITCH_DEG = -45.0
+MAP_RGB = (0.35, 0.55, 1.0)
+"""Colour of the areas' outlines and labels drawn over the floor."""
+BASKET_RGB = (0.3, 0.85, 0.35)
+CIRCLE_SEGMENTS = 48
 PAUSE_KEY = ord(" ")
 PAUSE_POLL_S = 0.05
 """How often the keys are read while paused."""
@@ -80,6 +84,26 @@ def connect(options: str = WINDOW_OPTIONS) -> int:
         FOLLOW_DISTANCE_M, FOLLOW_YAW_DEG, FOLLOW_PITCH_DEG, [0, 0, 0], physicsClientId=client
     )
     return client
+
+
+def draw_map(client: int, areas_xy, area_radius_m: float, baskets_xy) -> None:
+    """Outline the areas and label them and the baskets (by the class each takes) in the window.
+
+    These are debug drawings of the window only: they are no bodies, take no part in the physics and
+    do not appear in the robot's camera images.
+    """
+    import math
+
+    for k, (x, y) in enumerate(areas_xy, start=1):
+        ring = [
+            (x + area_radius_m * math.cos(a), y + area_radius_m * math.sin(a), 0.003)
+            for a in (2 * math.pi * i / CIRCLE_SEGMENTS for i in range(CIRCLE_SEGMENTS + 1))
+        ]
+        for a, b in zip(ring[:-1], ring[1:], strict=True):
+            pb.addUserDebugLine(a, b, MAP_RGB, 2.0, physicsClientId=client)
+        pb.addUserDebugText(f"area {k}", (x, y, 0.35), MAP_RGB, 1.4, physicsClientId=client)
+    for c, (x, y) in enumerate(baskets_xy):
+        pb.addUserDebugText(f"basket {c}", (x, y, 0.45), BASKET_RGB, 1.2, physicsClientId=client)
 
 
 class GuiView:

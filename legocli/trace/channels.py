@@ -24,9 +24,12 @@ TOPIC_SCHEMAS = {
     "/events": "foxglove.Log",
     "/joint_states": "foxglove.JointStates",
     "/base/pose": "foxglove.PoseInFrame",
+    "/base/pose_error": "legocli.PoseError",
     "/kpi": "legocli.Kpi",
 }
 """The fixed topics of every trace and their schema names."""
+LATER_TOPICS = ("/base/pose_error",)
+"""Fixed topics that traces written by earlier versions of legocli lack (readers must not require them)."""
 CAMERA_TOPICS = {"image": "foxglove.CompressedImage", "calibration": "foxglove.CameraCalibration"}
 """Per-camera topics ``/camera/<name>/<kind>`` and their schema names."""
 CAMERAS = ("upper", "lower")

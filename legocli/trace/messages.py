@@ -233,6 +233,18 @@ class PoseEncoder:
         return self._t.fill_many(times_ns, values)
 
 
+class PoseErrorEncoder:
+    """Formats ``legocli.PoseError`` messages: the position error's length and the heading error."""
+
+    def __init__(self) -> None:
+        body = '{"timestamp":' + _STAMP + ',"position_m":M,"yaw_rad":M}'
+        self._t = _Template(body.replace("M", _MICRO), np.ones(2, bool))
+
+    def encode_many(self, times_ns: Sequence[int], errors: np.ndarray) -> list[bytes]:
+        """JSON bytes of one message per time: (S, 2) rows of position_m, yaw_rad."""
+        return self._t.fill_many(times_ns, np.asarray(errors, dtype=float).reshape(-1, 2))
+
+
 def entity(
     time_ns: int,
     entity_id: str,

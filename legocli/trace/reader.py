@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from legocli.errors import TraceFormatError
-from legocli.trace.channels import TOPIC_SCHEMAS
+from legocli.trace.channels import LATER_TOPICS, TOPIC_SCHEMAS
 from legocli.trace.writer import FORMAT_NAME, FORMAT_VERSION, METADATA_NAME
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -287,6 +287,8 @@ def read_trace(path: str | Path) -> Trace:
     channels = {c.topic: c for c in summary.channels.values()}
     for topic, schema_name in TOPIC_SCHEMAS.items():
         channel = channels.get(topic)
+        if channel is None and topic in LATER_TOPICS:
+            continue
         if channel is None:
             raise TraceFormatError(where, None, f"lacks the {topic} topic")
         schema = summary.schemas.get(channel.schema_id)

@@ -26,7 +26,7 @@ from legocli.formats.world import WorldSpec, world_to_json
 from legocli.geometry.transforms import quat_multiply, quat_rotate
 from legocli.trace import messages as msg
 from legocli.trace.channels import CAMERAS
-from legocli.trace.sampling import BrickTracker, RawSample, SampleClock
+from legocli.trace.sampling import BrickTracker, RawSample, SampleClock, pose_errors
 from legocli.trace.scene_entities import brick_frame, estimate_entity, map_entities, plan_entity
 from legocli.trace.state import JointTree, KinematicState, joint_frames
 from legocli.trace.writer import TraceWriter
@@ -156,7 +156,8 @@ class Recorder:
         self._queue(time_s, RawSample(reading), est_pose)
 
     def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
-        """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate).
+        """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate) and
+        ``/base/pose_error`` (estimate minus truth).
 
         Samples are buffered and written in batches (the pose arithmetic then runs on whole arrays),
         always before any later message, so the file stays in time order.
@@ -211,7 +212,9 @@ class Recorder:
             np.concatenate([base_q[:, None, :], local_q], axis=1),
         )
         joints = self.writer.joints_encoder(names).encode_many(times, positions)
-        poses = self.writer.base_pose_messages(times, np.array([e for _, _, e in samples], dtype=float))
+        est = np.array([e for _, _, e in samples], dtype=float)
+        poses = self.writer.base_pose_messages(times, est)
+        errors = self.writer.pose_error_messages(times, pose_errors(est, base_p, base_q))
         write = self.writer.write_encoded
         for k, t in enumerate(times):
             item = items[k]
@@ -228,6 +231,7 @@ class Recorder:
             write("/tf", t, frames)
             write("/joint_states", t, joints[k])
             write("/base/pose", t, poses[k])
+            write("/base/pose_error", t, errors[k])
 
     def _raw_arrays(self, items: list, num_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Base link poses (S, 3), (S, 4) and joint positions (S, J) of raw readings, whole batch at once."""

@@ -9,8 +9,26 @@ import math
 
 import numpy as np
 
+from legocli.geometry.angles import wrap_angle
+
 BRICK_MOVED_M = 1e-4
 """A brick whose pose changed by more than this (metres, or quaternion units) gets a new ``/tf``."""
+
+
+def pose_errors(est_x_y_yaw: np.ndarray, base_p: np.ndarray, base_q: np.ndarray) -> np.ndarray:
+    """(S, 2) distance between estimated and true positions, m, and estimated minus true heading, rad (wrapped).
+
+    Args:
+        est_x_y_yaw: (S, 3) the robot's estimates.
+        base_p: (S, 3) true positions of base_link, world frame.
+        base_q: (S, 4) its true orientations, xyzw.
+    """
+    est = np.asarray(est_x_y_yaw, dtype=float).reshape(-1, 3)
+    p, q = np.asarray(base_p, dtype=float).reshape(-1, 3), np.asarray(base_q, dtype=float).reshape(-1, 4)
+    x, y, z, w = q.T
+    true_yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))  # geometry's yaw_of_quat, per row
+    dx, dy = est[:, 0] - p[:, 0], est[:, 1] - p[:, 1]
+    return np.column_stack([np.hypot(dx, dy), wrap_angle(est[:, 2] - true_yaw)])
 
 
 class SampleClock:

@@ -7,7 +7,8 @@ schema reference at docs.foxglove.dev): same field names, types, enums and requi
 ``{sec, nsec}`` objects. The optional provenance fields newer releases add (``message_id``,
 ``lineage``) are left out, as the trace never writes them.
 
-``foxglove.JointStates`` is a recent addition to Foxglove's set; ``legocli.Kpi`` is our own.
+``foxglove.JointStates`` is a recent addition to Foxglove's set; ``legocli.Kpi`` and
+``legocli.PoseError`` are our own.
 """
 
 from __future__ import annotations
@@ -345,6 +346,19 @@ def joint_states() -> Schema:
     )
 
 
+def pose_error() -> Schema:
+    """``legocli.PoseError``: the robot's estimate of its base pose minus the true pose, at each sample."""
+    return _object(
+        "legocli.PoseError",
+        "How far the estimated planar pose of base_link is from the true one (ground truth: for display only)",
+        {
+            "timestamp": _time("Simulated time of the sample"),
+            "position_m": {"type": "number", "minimum": 0, "description": "Distance between the two positions, m"},
+            "yaw_rad": {"type": "number", "description": "Estimated minus true heading, wrapped to [-pi, pi)"},
+        },
+    )
+
+
 def kpi() -> Schema:
     """``legocli.Kpi``: the run's KPIs and the deterministic part of its summary, once at the end."""
     return _object(
@@ -373,6 +387,7 @@ SCHEMAS: dict[str, Schema] = {
         log(),
         pose_in_frame(),
         joint_states(),
+        pose_error(),
         kpi(),
     )
 }

@@ -71,6 +71,7 @@ class TraceWriter:
         self._tf_encoders: dict[tuple, msg.TfEncoder] = {}
         self._joints: msg.JointStatesEncoder | None = None
         self._pose = msg.PoseEncoder("world")
+        self._pose_error = msg.PoseErrorEncoder()
         self._closed = False
         self._tap = tap
         self.last_time_ns = 0
@@ -136,6 +137,10 @@ class TraceWriter:
         half = p[:, 2] / 2.0
         quats = np.column_stack([np.zeros(len(p)), np.zeros(len(p)), np.sin(half), np.cos(half)])
         return self._pose.encode_many(times_ns, positions, quats)
+
+    def pose_error_messages(self, times_ns: Sequence[int], errors: np.ndarray) -> list[bytes]:
+        """Encoded ``/base/pose_error`` messages of (S, 2) rows: position_m, yaw_rad."""
+        return self._pose_error.encode_many(times_ns, errors)
 
     # --- topics -----------------------------------------------------------------------------
     def tf(
