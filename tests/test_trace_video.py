@@ -14,9 +14,21 @@ from legocli.geometry.transforms import quat_to_matrix, se3
 from legocli.sim.playback import KinematicPlayer, StateCapture
 from legocli.sim.robot import ARM_JOINTS
 from legocli.sim.scene import Scene
-from legocli.trace.reader import read_trace
+from legocli.trace import video as video_module
+from legocli.trace.reader import TraceEvent, read_trace
 from legocli.trace.state import JointTree, joint_frames
-from legocli.trace.video import FOURCC, frame_times, states_at, write_video
+from legocli.trace.video import FOURCC, NO_H264_NOTE, fit, frame_times, latest_event, overlay, states_at, write_video
+
+needs_av = pytest.mark.skipif(not video_module._h264_available(), reason="PyAV with libx264 is not installed")
+
+
+def _codec_and_frames(path) -> tuple[str, int, tuple]:
+    import av
+
+    with av.open(str(path)) as container:
+        stream = container.streams.video[0]
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(stream)]
+        return stream.codec_context.name, len(frames), frames[0].shape
 
 
 def _count_frames(path) -> int:
@@ -66,9 +78,65 @@ def test_states_at_hold_the_latest_sample(trace):
 def test_video_of_n_frames_decodes_to_n_frames(tmp_path, trace):
     path = tmp_path / "replay.mp4"
     with KinematicPlayer(Config(), trace.world(), trace.map_spec(), 96, 72) as player:
-        n = write_video(trace, path, player.show, fps=10.0, speed=1.0)
-    assert n == 21
+        video = write_video(trace, path, player.show, fps=10.0, speed=1.0)
+    assert video.frames == 21
     assert _count_frames(path) == 21
+
+
+@needs_av
+def test_video_is_h264_that_pyav_decodes(tmp_path, trace):
+    path = tmp_path / "replay.mp4"
+    with KinematicPlayer(Config(), trace.world(), trace.map_spec(), 96, 72) as player:
+        video = write_video(trace, path, player.show, fps=10.0, speed=1.0)
+    assert video.codec == "h264" and video.note is None
+    assert _codec_and_frames(path) == ("h264", 21, (72, 96, 3))
+
+
+def test_without_pyav_the_video_is_mp4v_with_a_note(tmp_path, trace, monkeypatch):
+    monkeypatch.setattr(video_module, "_h264_available", lambda: False)
+    path = tmp_path / "replay.mp4"
+    with KinematicPlayer(Config(), trace.world(), trace.map_spec(), 64, 48) as player:
+        video = write_video(trace, path, player.show, fps=5.0, speed=1.0)
+    assert video.codec == "mp4v" and video.note == NO_H264_NOTE and "legocli[video]" in video.note
+    assert _count_frames(path) == 11
+    res = CliRunner().invoke(cli, ["replay", trace.path, "-q", "--video", str(tmp_path / "c.mp4"), "--fps", "2"])
+    assert res.exit_code == 0 and f"note: {NO_H264_NOTE}" in " ".join(res.output.split())
+
+
+def test_overlay_shows_time_and_the_current_event():
+    events = [TraceEvent(0.0, "INFO", "start", "go"), TraceEvent(2.0, "WARNING", "failed", "area 2: no brick")]
+    assert latest_event(events, 1.99).kind == "start" and latest_event(events, 2.0).kind == "failed"
+    assert latest_event(events[1:], 1.0) is None
+    frame = np.full((120, 200, 3), 90, np.uint8)
+    out = overlay(frame, 2.5, events[1])
+    assert out.shape == frame.shape and not np.array_equal(out[:20], frame[:20])  # the clock
+    assert not np.array_equal(out[-20:], frame[-20:])  # the event line
+    assert np.array_equal(out[50:70], frame[50:70])  # the middle is left alone
+    assert np.array_equal(overlay(frame, 0.0, None)[-20:], frame[-20:])
+    long = TraceEvent(1.0, "INFO", "classified", "x" * 500)
+    assert overlay(frame, 1.0, long).shape == frame.shape
+
+
+def test_fit_keeps_the_aspect_on_black():
+    square = np.full((64, 64, 3), 200, np.uint8)
+    out = fit(square, 160, 80)
+    assert out.shape == (80, 160, 3)
+    assert out[:, 40:120].min() == 200 and out[:, :39].max() == 0 and out[:, 121:].max() == 0
+    assert fit(square, 64, 64) is square
+
+
+@pytest.mark.parametrize("camera", ["upper", "lower"])
+def test_replay_video_from_a_robot_camera(tmp_path, trace, camera):
+    out = tmp_path / f"{camera}.mp4"
+    res = CliRunner().invoke(
+        cli, ["replay", trace.path, "-q", "--video", str(out), "--video-size", "96x64", "--camera", camera]
+    )
+    assert res.exit_code == 0, res.output
+    cap = cv2.VideoCapture(str(out))
+    ok, frame = cap.read()
+    assert ok and frame.shape == (64, 96, 3)
+    # A square camera image in a wider frame: black bars left and right.
+    assert frame[20:44, :8].max() < 20 and frame[20:44, -8:].max() < 20  # (rows clear of the overlay)
 
 
 def test_replay_video_command(tmp_path, trace):

@@ -14,10 +14,13 @@ import pybullet as pb
 from legocli.config import Config
 from legocli.geometry.transforms import matrix_to_quat, quat_multiply, quat_rotate
 from legocli.sim.bodies import com_to_link
+from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 from legocli.trace.state import KinematicState
 
 _AREA_RGBA = (0.15, 0.3, 0.8, 1.0)
+VIEWS = ("follow", "upper", "lower")
+"""What a :class:`KinematicPlayer` shows: a camera following the robot, or one of the robot's cameras."""
 SCAN_EVERY = 6
 """Samples between two reads of every brick; a brick seen moving is read at every sample until it has
 rested for this many samples. At the trace's 30 Hz a brick that starts to move is caught within 0.2 s."""
@@ -159,6 +162,9 @@ class KinematicPlayer:
         width_px, height_px: image size.
         distance_m, pitch_deg, yaw_deg: the camera's distance from the robot and its fixed direction
             (PyBullet's yaw/pitch convention, degrees).
+        view: ``follow`` (that camera), or ``upper`` / ``lower``: what the robot's camera of that
+            name sees, at its own resolution and field of view (the areas are then not drawn, as in
+            the run, where the floor holds no marks).
     """
 
     def __init__(
@@ -171,7 +177,12 @@ class KinematicPlayer:
         distance_m: float = 4.5,
         pitch_deg: float = -45.0,
         yaw_deg: float = 0.0,
+        view: str = "follow",
     ) -> None:
+        if view not in VIEWS:
+            raise ValueError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
+        self.view = view
+        self._cameras = cfg.cameras
         self.scene = Scene(cfg, world.bricks)
         sx, sy = map_spec.start_xy
         self.robot = self.scene.add_robot(sx, sy, cfg.base.start_yaw_rad)
@@ -182,6 +193,8 @@ class KinematicPlayer:
         self._camera = (float(distance_m), float(pitch_deg), float(yaw_deg))
         self._proj = pb.computeProjectionMatrixFOV(60.0, width_px / height_px, 0.05, 50.0, physicsClientId=c)
         self.scene.add_baskets(map_spec.baskets_xy)
+        if view != "follow":
+            return
         disc = pb.createVisualShape(
             pb.GEOM_CYLINDER, radius=world.area_radius_m, length=0.002, rgbaColor=_AREA_RGBA, physicsClientId=c
         )
@@ -207,6 +220,9 @@ class KinematicPlayer:
             bp, bq = self._to_com(state.brick_positions_m, state.brick_quats_xyzw, *self._brick_off)
             for body, pos, orn in zip(self.scene.brick_bodies, bp.tolist(), bq.tolist(), strict=True):
                 pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
+        if self.view != "follow":
+            T_world_camera = robot.T_world_link(f"{self.view}_camera_link")
+            return render(c, T_world_camera, getattr(self._cameras, self.view))[0]
         distance, pitch, yaw = self._camera
         target = [float(state.base_position_m[0]), float(state.base_position_m[1]), 0.6]
         view = pb.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2, physicsClientId=c)

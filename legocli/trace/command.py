@@ -45,9 +45,18 @@ class _Size(click.ParamType):
     "--video",
     "video_path",
     type=click.Path(path_type=Path, dir_okay=False),
-    help="Render the run from its recorded poses (kinematic playback in PyBullet, no physics) to an MP4.",
+    help="Render the run from its recorded poses (kinematic playback in PyBullet, no physics) to an MP4, "
+    "with the simulated time and the current event overlaid: H.264 with the video extra (pip install "
+    "'legocli[video]'), else MPEG-4 Part 2.",
 )
 @click.option("--video-size", type=_Size(), default="480x360", show_default=True, help="Frame size of --video.")
+@click.option(
+    "--camera",
+    type=click.Choice(["follow", "upper", "lower"]),
+    default="follow",
+    show_default=True,
+    help="View of --video: a camera following the robot, or what the robot's upper or lower camera sees.",
+)
 @click.option("--fps", type=click.FloatRange(1.0, 120.0), default=15.0, show_default=True, help="Video frame rate.")
 @click.option(
     "--speed",
@@ -69,6 +78,7 @@ def replay_command(
     plot_size: tuple[int, int],
     video_path: Path | None,
     video_size: tuple[int, int],
+    camera: str,
     fps: float,
     speed: float,
     verify: bool,
@@ -100,8 +110,10 @@ def replay_command(
             save_plot(trace, plot_path, *plot_size)
             status.print(f"wrote {plot_path}")
         if video_path is not None:
-            frames = _video(trace, video_path, video_size, fps, speed, status)
-            status.print(f"wrote {video_path} ({frames} frames at {fps:g} fps, {speed:g}x)")
+            video = _video(trace, video_path, video_size, camera, fps, speed, status)
+            status.print(f"wrote {video_path} ({video.frames} frames at {fps:g} fps, {speed:g}x, {video.codec})")
+            if video.note:
+                status.print(f"note: {video.note}", markup=False, highlight=False)
         if verify:
             _verify(trace, Console(), status)
     except LegoError as err:
@@ -110,7 +122,7 @@ def replay_command(
         fail(LegoError(str(err)))
 
 
-def _video(trace, path: Path, size: tuple[int, int], fps: float, speed: float, status) -> int:
+def _video(trace, path: Path, size: tuple[int, int], camera: str, fps: float, speed: float, status):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from legocli.sim.playback import KinematicPlayer
@@ -118,7 +130,7 @@ def _video(trace, path: Path, size: tuple[int, int], fps: float, speed: float, s
     from legocli.trace.video import write_video
 
     with (
-        KinematicPlayer(rerun_config(trace), trace.world(), trace.map_spec(), *size) as player,
+        KinematicPlayer(rerun_config(trace), trace.world(), trace.map_spec(), *size, view=camera) as player,
         Progress(
             TextColumn("rendering"),
             BarColumn(),
@@ -130,7 +142,13 @@ def _video(trace, path: Path, size: tuple[int, int], fps: float, speed: float, s
     ):
         task = progress.add_task("video", total=None)
         return write_video(
-            trace, path, player.show, fps, speed, lambda done, total: progress.update(task, completed=done, total=total)
+            trace,
+            path,
+            player.show,
+            fps,
+            speed,
+            lambda done, total: progress.update(task, completed=done, total=total),
+            size=size,
         )
 
 
