@@ -110,6 +110,24 @@ def test_plot_is_a_drawn_png_of_the_requested_size(tmp_path, trace_path):
     assert np.any(np.all(np.abs(img.astype(int) - (180, 90, 20)) < 20, axis=2))
 
 
+def test_plot_numbers_areas_and_baskets(trace_path, monkeypatch):
+    """Areas 1-4 and the 11 baskets (by class) are numbered, plus the start: one label each."""
+    from legocli.trace import plot
+
+    trace = read_trace(trace_path)
+    with_numbers = plot.draw_map(trace)
+    monkeypatch.setattr(plot, "_numbers", lambda img, view, layers: None)
+    without = plot.draw_map(trace)
+    changed = np.any(with_numbers != without, axis=2).astype(np.uint8)
+    # Each label is a cluster of changed pixels; join a label's glyphs, keep labels apart.
+    joined = cv2.dilate(changed, np.ones((9, 9), np.uint8))
+    count, _ = cv2.connectedComponents(joined)
+    assert count - 1 == 4 + 11 + 1
+    area_blue = np.all(np.abs(with_numbers.astype(int) - plot.AREA) < 30, axis=2) & (changed > 0)
+    basket_green = np.all(np.abs(with_numbers.astype(int) - plot.BASKET) < 30, axis=2) & (changed > 0)
+    assert area_blue.sum() > 50 and basket_green.sum() > 100
+
+
 def test_plot_size_is_checked(trace_path, tmp_path):
     res = _replay(trace_path, "--plot", tmp_path / "p.png", "--plot-size", "big")
     assert res.exit_code == 2 and "WIDTHxHEIGHT" in res.output

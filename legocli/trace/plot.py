@@ -1,6 +1,7 @@
 """``replay --plot``: a top-down map of the run drawn with OpenCV, from the trace alone.
 
-The main view shows the route graph, areas, baskets, the planned paths, the true and estimated base
+The main view shows the route graph, areas and baskets (numbered: areas 1-4, each basket by the
+class of bricks it takes, as in the report's figures), the planned paths, the true and estimated base
 paths and the bricks (where they started, outlined, and where they ended, filled); a column of insets
 magnifies each area so that localization errors of a few millimetres between a true brick (its
 footprint, in its colour) and the robot's estimates (crosses, one per look) can be seen.
@@ -146,6 +147,29 @@ def _draw(img: np.ndarray, view: _View, layers: _Layers, detail: bool) -> None:
             cv2.putText(img, label, (c[0] + 8, c[1] - 8), FONT, 0.35, ESTIMATE, 1, cv2.LINE_AA)
 
 
+def _label(img: np.ndarray, text: str, centre, colour, scale: float = 0.5, thickness: int = 1) -> None:
+    """Text centred on a pixel, on a white halo so that it reads over paths and grid lines."""
+    (w, h), _ = cv2.getTextSize(text, FONT, scale, thickness)
+    org = (int(centre[0] - w / 2), int(centre[1] + h / 2))
+    cv2.putText(img, text, org, FONT, scale, WHITE, thickness + 3, cv2.LINE_AA)
+    cv2.putText(img, text, org, FONT, scale, colour, thickness, cv2.LINE_AA)
+
+
+def _numbers(img: np.ndarray, view: _View, layers: _Layers) -> None:
+    """Number the map as the report's figures do: areas 1-4 above their circles, each basket below
+    its box with the class it takes (0-10), and the start."""
+    radius = max(2, int(round(layers.area_radius_m * view.scale)))
+    for k, c in enumerate(view.px(layers.areas), start=1):
+        _label(img, str(k), (c[0], c[1] - radius - 10), AREA, 0.6, 2)
+    half = max(3, int(round(layers.basket_half_m * view.scale)))
+    for cls, c in enumerate(view.px(layers.baskets)):
+        _label(img, str(cls), (c[0], c[1] + half + 10), BASKET, 0.5, 1)
+    if layers.nodes:
+        c = view.px([layers.nodes[0]])[0]
+        cv2.circle(img, tuple(c), 4, TEXT, -1, cv2.LINE_AA)
+        _label(img, "start", (c[0], c[1] + 14), TEXT, 0.45, 1)
+
+
 def _grid(img: np.ndarray, view: _View, width_px: int, height_px: int) -> None:
     x0 = view.centre[0] - view.origin[0] / view.scale
     y0 = view.centre[1] - (height_px - view.origin[1]) / view.scale
@@ -164,8 +188,8 @@ def _legend(img: np.ndarray, x: int, y: int) -> None:
         (TRUE_PATH, "base path (true)"),
         (EST_PATH, "base path (estimated)"),
         (PLAN, "planned path"),
-        (AREA, "area"),
-        (BASKET, "basket"),
+        (AREA, "area (numbered 1-4)"),
+        (BASKET, "basket (numbered by the class it takes)"),
         (ESTIMATE, "brick estimate (x)"),
         (TEXT, "brick: start (outline), end (filled)"),
     ]
@@ -192,6 +216,7 @@ def draw_map(trace: Trace, width_px: int = 1200, height_px: int = 900) -> np.nda
     main = _fit(np.vstack(pts), main_w, height_px, margin_m=0.8)
     _grid(img[:, :main_w], main, main_w, height_px)
     _draw(img[:, :main_w], main, layers, detail=False)
+    _numbers(img[:, :main_w], main, layers)
     for k, (x, y) in enumerate(layers.areas, start=1):
         view = _View((x, y), inset / (2 * layers.area_radius_m + 0.25), (inset // 2, inset // 2))
         tile = img[(k - 1) * inset : k * inset, main_w : main_w + inset]
