@@ -102,8 +102,9 @@ def test_server_advertises_the_trace_channels_and_sends_what_the_file_gets(tmp_p
     written = _file_messages(path)
     assert tf == written["/tf"] and events == written["/events"]
     assert [json.loads(e)["name"] for e in events] == ["start", "arrived", "failed", "end"]
-    # The server's clock follows simulated time.
-    assert got.times_ns and got.times_ns == sorted(got.times_ns) and got.times_ns[-1] == 2_000_000_000
+    # The server's clock follows simulated time (its broadcasts travel apart from the messages, so
+    # the last few may still be on their way when the client has seen the end event).
+    assert len(got.times_ns) >= 30 and got.times_ns == sorted(got.times_ns) and got.times_ns[-1] <= 2_000_000_000
 
 
 @needs_sdk

@@ -101,6 +101,8 @@ class _Template:
 
     def fill_many(self, times_ns: Sequence[int], values: np.ndarray) -> list[bytes]:
         """One message per time; ``values`` has shape (S, ...) with ``variable.size`` values per message."""
+        if len(times_ns) == 0:
+            return []
         data = np.asarray(values, dtype=float).reshape(len(times_ns), -1)
         if data.shape[1] != self._variable.size:
             raise ValueError(f"expected {self._variable.size} values per message, got {data.shape[1]}")

@@ -35,6 +35,8 @@ WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
 SAMPLE_BATCH = 64
 """State samples buffered before they are converted and written together."""
+POSE_ERROR_RATE_HZ = 10.0
+"""Rate of ``/base/pose_error`` (simulated time); the state samples' rate when that is lower."""
 
 
 def kpi_record(summary: Mapping[str, Any], wall_clock_fields: Iterable[str] = WALL_CLOCK_FIELDS) -> dict[str, Any]:
@@ -98,6 +100,7 @@ class Recorder:
         self._capture = capture
         self._capture_read = getattr(capture, "read", None)
         self._clock = SampleClock(cfg.trace.tf_rate_hz)
+        self._error_clock = SampleClock(min(POSE_ERROR_RATE_HZ, cfg.trace.tf_rate_hz))
         self._plans = 0
         self._bricks_written = BrickTracker()
         self._brick_encoders: dict[tuple[int, ...], msg.TfEncoder] = {}
@@ -157,7 +160,7 @@ class Recorder:
 
     def on_state(self, time_s: float, state: KinematicState, est_pose: Sequence[float]) -> None:
         """Record one sample: ``/tf`` (true poses), ``/joint_states``, ``/base/pose`` (the estimate) and
-        ``/base/pose_error`` (estimate minus truth).
+        ``/base/pose_error`` (estimate against truth, at :data:`POSE_ERROR_RATE_HZ`).
 
         Samples are buffered and written in batches (the pose arithmetic then runs on whole arrays),
         always before any later message, so the file stays in time order.
@@ -214,7 +217,12 @@ class Recorder:
         joints = self.writer.joints_encoder(names).encode_many(times, positions)
         est = np.array([e for _, _, e in samples], dtype=float)
         poses = self.writer.base_pose_messages(times, est)
-        errors = self.writer.pose_error_messages(times, pose_errors(est, base_p, base_q))
+        # The pose error is a plot's curve: a third of the samples draw it as well and cost a third.
+        errors_at = [k for k, t in enumerate(times) if self._error_clock.take(t / 1e9)]
+        errors = self.writer.pose_error_messages(
+            [times[k] for k in errors_at], pose_errors(est[errors_at], base_p[errors_at], base_q[errors_at])
+        )
+        error_of = dict(zip(errors_at, errors, strict=True))
         write = self.writer.write_encoded
         for k, t in enumerate(times):
             item = items[k]
@@ -231,7 +239,8 @@ class Recorder:
             write("/tf", t, frames)
             write("/joint_states", t, joints[k])
             write("/base/pose", t, poses[k])
-            write("/base/pose_error", t, errors[k])
+            if k in error_of:
+                write("/base/pose_error", t, error_of[k])
 
     def _raw_arrays(self, items: list, num_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Base link poses (S, 3), (S, 4) and joint positions (S, J) of raw readings, whole batch at once."""
