@@ -15,11 +15,14 @@ topic                          schema                       content
 ``/events``                    foxglove.Log                 mission events (name = event kind)
 ``/joint_states``              foxglove.JointStates         joint positions
 ``/base/pose``                 foxglove.PoseInFrame         the robot's estimate of its base pose
+``/base/pose_error``           legocli.PoseError            estimate against truth (10 Hz, for plots)
 ``/kpi``                       legocli.Kpi                  KPIs and summary, once at the end
 =============================  ===========================  ===========================================
 
 Metadata record ``legocli``: version, config (JSON), seed, assignment, command, map path; attachments
-``map.txt`` and ``world.json``. Writing: :mod:`~legocli.trace.recorder` (over
-:mod:`~legocli.trace.writer`); reading: :mod:`~legocli.trace.reader`; ``replay``:
-:mod:`~legocli.trace.command`.
+``map.txt`` and ``world.json``. The channels are defined once (:mod:`~legocli.trace.channels`) for
+the file and for the live server. Writing: :mod:`~legocli.trace.recorder` (over
+:mod:`~legocli.trace.writer`); live: :mod:`~legocli.trace.live`; reading:
+:mod:`~legocli.trace.reader`; ``replay``: :mod:`~legocli.trace.command`; the Foxglove layout:
+:mod:`~legocli.trace.layout`.
 """
