@@ -127,3 +127,25 @@ def test_gui_run_shows_the_robot_in_a_window(tmp_path):
 
     assert cv2.imwrite(str(shot), np.ascontiguousarray(rgb[:, :, ::-1]))
     assert shot.stat().st_size > 10_000
+
+
+def test_space_bar_holds_the_run_until_pressed_again(monkeypatch):
+    """GuiView's pause, on a window-less client (the keys are scripted)."""
+    import pybullet as pb
+
+    from legocli.sim import gui
+
+    client = pb.connect(pb.DIRECT)
+    try:
+        body = pb.createMultiBody(1.0, -1, -1, [1.0, 2.0, 0.0], physicsClientId=client)
+        resumed, sleeps = [], []
+        view = gui.GuiView(client, body, on_resume=resumed.append, sleep=sleeps.append)
+        presses = iter([True, False, False, True])
+        monkeypatch.setattr(view, "_space_pressed", lambda: next(presses))
+        view.on_control_step(None)
+        assert len(sleeps) == 2 and not view.paused  # held for two polls, then resumed
+        assert len(resumed) == 1 and resumed[0] >= 0.0
+        view.on_control_step(None)  # within FOLLOW_PERIOD_S of the last: nothing is asked of the window
+        assert len(sleeps) == 2
+    finally:
+        pb.disconnect(client)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import math
 import os
 import sys
 import time
@@ -25,16 +26,18 @@ from legocli.errors import LegoError
 
 WINDOW_OPTIONS = "--width=1280 --height=800"
 """PyBullet GUI window size."""
-FOLLOW_DISTANCE_M = 3.0
+FOLLOW_DISTANCE_M = 2.2
 FOLLOW_YAW_DEG = 30.0
-FOLLOW_PITCH_DEG = -45.0
+FOLLOW_PITCH_DEG = -35.0
 MAP_RGB = (0.35, 0.55, 1.0)
 """Colour of the areas' outlines and labels drawn over the floor."""
 BASKET_RGB = (0.3, 0.85, 0.35)
-CIRCLE_SEGMENTS = 48
+CIRCLE_SEGMENTS = 24
 PAUSE_KEY = ord(" ")
 PAUSE_POLL_S = 0.05
 """How often the keys are read while paused."""
+FOLLOW_PERIOD_S = 1 / 30
+"""Least wall-clock time between two camera moves (each call to the window costs its thread a turn)."""
 
 
 def _x_display_answers(name: str) -> bool | None:
@@ -92,8 +95,6 @@ def draw_map(client: int, areas_xy, area_radius_m: float, baskets_xy) -> None:
     These are debug drawings of the window only: they are no bodies, take no part in the physics and
     do not appear in the robot's camera images.
     """
-    import math
-
     for k, (x, y) in enumerate(areas_xy, start=1):
         ring = [
             (x + area_radius_m * math.cos(a), y + area_radius_m * math.sin(a), 0.003)
@@ -131,6 +132,7 @@ class GuiView:
         self._body = body
         self._on_resume = on_resume
         self._sleep = sleep
+        self._followed_at = -math.inf
         self.paused = False
 
     def _space_pressed(self) -> bool:
@@ -139,8 +141,10 @@ class GuiView:
 
     def on_control_step(self, loop) -> None:
         """Control loop hook: follow the base, and hold the run while it is paused."""
-        if not pb.isConnected(self._client):
+        now = time.perf_counter()
+        if now - self._followed_at < FOLLOW_PERIOD_S or not pb.isConnected(self._client):
             return
+        self._followed_at = now
         c = self._client
         position, _ = pb.getBasePositionAndOrientation(self._body, physicsClientId=c)
         camera = pb.getDebugVisualizerCamera(physicsClientId=c)
