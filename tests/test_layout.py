@@ -9,6 +9,7 @@ from click.testing import CliRunner
 
 from legocli.cli import cli
 from legocli.config import ROBOT_URDF
+from legocli.kinematics.names import ARM_JOINT_NAMES
 from legocli.trace.channels import channel_specs
 from legocli.trace.layout import layout, panel_ids
 from legocli.trace.schemas import SCHEMAS
@@ -62,7 +63,7 @@ def test_panels_name_only_the_traces_topics_and_fields():
             path = [re.sub(r"\{.*\}", "", p) for p in re.split(r"\.(?![^{]*\})", rest)]
             assert _fields(SCHEMAS[TOPICS[topic]], path), series
             plotted += re.findall(r'name=="([^"]+)"', series["value"])
-    assert len(plotted) == 6 and set(plotted) <= movable
+    assert plotted == list(ARM_JOINT_NAMES) and set(plotted) <= movable
     pose_error = [s["value"] for s in cfg["Plot!pose_error"]["paths"]]
     assert pose_error == ["/base/pose_error.position_m", "/base/pose_error.yaw_rad"]
 

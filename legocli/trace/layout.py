@@ -12,8 +12,8 @@ Import from file. It holds:
 - plots of the base's pose error (``/base/pose_error``) and of the joint states (``/joint_states``).
 
 Every topic and field it names comes from :mod:`legocli.trace.channels` and
-:mod:`legocli.trace.schemas`, the joints from :mod:`legocli.kinematics.names` (a test checks them
-against the trace's schemas and the robot's URDF).
+:mod:`legocli.trace.schemas`, the joints from the robot's URDF (a test checks them against the
+trace's schemas and the kinematics' names of the arm's joints).
 """
 
 from __future__ import annotations
@@ -22,8 +22,24 @@ from pathlib import Path
 from typing import Any
 
 from legocli.config import ROBOT_URDF
-from legocli.kinematics.names import ARM_JOINT_NAMES
 from legocli.trace.channels import CAMERAS, camera_topic
+from legocli.trace.state import joint_frames
+
+ARM_TIP_LINK = "tool0"
+"""The arm's flange: the joint plot shows the movable joints between ``base_link`` and it."""
+
+
+def arm_joints(urdf_path: str | Path = ROBOT_URDF, tip: str = ARM_TIP_LINK) -> list[str]:
+    """The movable joints on the URDF's chain from its root to ``tip``, root first (the UR5's six)."""
+    by_child = {j.child: j for j in joint_frames(urdf_path)}
+    chain = []
+    link = tip
+    while link in by_child:
+        joint = by_child[link]
+        if joint.kind != "fixed":
+            chain.append(joint.name)
+        link = joint.parent
+    return chain[::-1]
 
 
 def _series(path: str, label: str) -> dict[str, Any]:
@@ -108,7 +124,7 @@ def layout(urdf_path: str | Path = ROBOT_URDF) -> dict[str, Any]:
         }
         for name in CAMERAS
     }
-    joints = [_series(f'/joint_states.joints[:]{{name=="{n}"}}.position', f"{n} (rad)") for n in ARM_JOINT_NAMES]
+    joints = [_series(f'/joint_states.joints[:]{{name=="{n}"}}.position', f"{n} (rad)") for n in arm_joints(urdf_path)]
     config = {
         "3D!robot": _three_d(urdf_path),
         **images,
