@@ -101,6 +101,8 @@ class _Template:
 
     def fill_many(self, times_ns: Sequence[int], values: np.ndarray) -> list[bytes]:
         """One message per time; ``values`` has shape (S, ...) with ``variable.size`` values per message."""
+        if len(times_ns) == 0:
+            return []
         data = np.asarray(values, dtype=float).reshape(len(times_ns), -1)
         if data.shape[1] != self._variable.size:
             raise ValueError(f"expected {self._variable.size} values per message, got {data.shape[1]}")
@@ -231,6 +233,18 @@ class PoseEncoder:
         """JSON bytes of one message per time: (S, 3) positions and (S, 4) orientations."""
         values = np.concatenate([np.asarray(positions_m, dtype=float), np.asarray(quats_xyzw, dtype=float)], axis=1)
         return self._t.fill_many(times_ns, values)
+
+
+class PoseErrorEncoder:
+    """Formats ``legocli.PoseError`` messages: the position error's length and the heading error."""
+
+    def __init__(self) -> None:
+        body = '{"timestamp":' + _STAMP + ',"position_m":M,"yaw_rad":M}'
+        self._t = _Template(body.replace("M", _MICRO), np.ones(2, bool))
+
+    def encode_many(self, times_ns: Sequence[int], errors: np.ndarray) -> list[bytes]:
+        """JSON bytes of one message per time: (S, 2) rows of position_m, yaw_rad."""
+        return self._t.fill_many(times_ns, np.asarray(errors, dtype=float).reshape(-1, 2))
 
 
 def entity(

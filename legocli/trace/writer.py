@@ -11,14 +11,22 @@ registered when the file is opened, so even a run that stops early leaves a trac
 from __future__ import annotations
 
 import base64
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from legocli.trace import messages as msg
-from legocli.trace.schemas import LOG_LEVELS, SCHEMAS
+from legocli.trace.channels import (
+    CAMERA_TOPICS,
+    MESSAGE_ENCODING,
+    SCHEMA_ENCODING,
+    TOPIC_SCHEMAS,
+    camera_topic,
+    schema_data,
+)
+from legocli.trace.schemas import LOG_LEVELS
 
 FORMAT_NAME = "legocli-trace"
 """Value of the ``format`` key of the trace's ``legocli`` metadata record."""
@@ -27,26 +35,8 @@ FORMAT_VERSION = "1"
 METADATA_NAME = "legocli"
 """Name of the MCAP metadata record describing the run."""
 
-TOPIC_SCHEMAS = {
-    "/tf": "foxglove.FrameTransforms",
-    "/scene": "foxglove.SceneUpdate",
-    "/events": "foxglove.Log",
-    "/joint_states": "foxglove.JointStates",
-    "/base/pose": "foxglove.PoseInFrame",
-    "/kpi": "legocli.Kpi",
-}
-"""The fixed topics of every trace and their schema names."""
-CAMERA_TOPICS = {"image": "foxglove.CompressedImage", "calibration": "foxglove.CameraCalibration"}
-"""Per-camera topics ``/camera/<name>/<kind>`` and their schema names."""
 IMAGE_FORMATS = {"png": ".png", "jpeg": ".jpg"}
 """Image formats Foxglove decodes and OpenCV encodes, with OpenCV's extension."""
-
-
-def camera_topic(camera: str, kind: str) -> str:
-    """Topic of a camera's images (``kind`` "image") or calibration (``kind`` "calibration")."""
-    if kind not in CAMERA_TOPICS:
-        raise ValueError(f"camera topic kind must be one of {sorted(CAMERA_TOPICS)}, got {kind!r}")
-    return f"/camera/{camera}/{kind}"
 
 
 class TraceWriter:
@@ -58,6 +48,8 @@ class TraceWriter:
             strings are stored as JSON. ``format`` and ``format_version`` are added.
         attachments: files stored whole in the trace, by name (e.g. ``map.txt``, ``world.json``).
         chunk_size_bytes: uncompressed size of a chunk before it is compressed and written.
+        tap: called with ``(topic, time_ns, data)`` of every message written (e.g. the live server's
+            ``publish``); it sees the very bytes the file gets.
     """
 
     def __init__(
@@ -66,6 +58,7 @@ class TraceWriter:
         metadata: Mapping[str, Any],
         attachments: Mapping[str, bytes],
         chunk_size_bytes: int = 1 << 20,
+        tap: Callable[[str, int, bytes], None] | None = None,
     ) -> None:
         from legocli.trace.mcapfile import LeanMcapWriter
 
@@ -78,7 +71,9 @@ class TraceWriter:
         self._tf_encoders: dict[tuple, msg.TfEncoder] = {}
         self._joints: msg.JointStatesEncoder | None = None
         self._pose = msg.PoseEncoder("world")
+        self._pose_error = msg.PoseErrorEncoder()
         self._closed = False
+        self._tap = tap
         self.last_time_ns = 0
         for name, data in attachments.items():
             media = "application/json" if name.endswith(".json") else "text/plain"
@@ -94,10 +89,10 @@ class TraceWriter:
         if topic not in self._channels:
             if schema_name not in self._schema_ids:
                 self._schema_ids[schema_name] = self._mcap.register_schema(
-                    name=schema_name, encoding="jsonschema", data=msg.dumps(SCHEMAS[schema_name])
+                    name=schema_name, encoding=SCHEMA_ENCODING, data=schema_data(schema_name)
                 )
             self._channels[topic] = self._mcap.register_channel(
-                topic=topic, message_encoding="json", schema_id=self._schema_ids[schema_name]
+                topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=self._schema_ids[schema_name]
             )
         return self._channels[topic]
 
@@ -111,6 +106,8 @@ class TraceWriter:
         self._mcap.add_message(channel, time_ns, data, time_ns)
         if time_ns > self.last_time_ns:
             self.last_time_ns = time_ns
+        if self._tap is not None:
+            self._tap(topic, time_ns, data)
 
     def write_encoded(self, topic: str, time_ns: int, data: bytes) -> None:
         """Write a message already encoded (by an encoder of this writer) on one of the fixed topics."""
@@ -140,6 +137,10 @@ class TraceWriter:
         half = p[:, 2] / 2.0
         quats = np.column_stack([np.zeros(len(p)), np.zeros(len(p)), np.sin(half), np.cos(half)])
         return self._pose.encode_many(times_ns, positions, quats)
+
+    def pose_error_messages(self, times_ns: Sequence[int], errors: np.ndarray) -> list[bytes]:
+        """Encoded ``/base/pose_error`` messages of (S, 2) rows: position_m, yaw_rad."""
+        return self._pose_error.encode_many(times_ns, errors)
 
     # --- topics -----------------------------------------------------------------------------
     def tf(
