@@ -18,6 +18,9 @@ from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
 from legocli.config import FAULT_PROFILES
 from legocli.errors import LegoError
 
+DEFAULT_ASSIGNMENT = 3
+"""The assignment of `legocli run` without --assignment nor --world."""
+
 
 class _Group(click.Group):
     """The command group; a usage error (bad flag, value out of range) is one line, like every other error."""
@@ -41,15 +44,18 @@ class _Group(click.Group):
         sys.exit(code if isinstance(code, int) else 0)
 
 
+ASSIGNMENT_HELP = (
+    "Which assignment of the course to run: 1 find, localize and classify one brick per area; "
+    "2 also pick each brick and drop it into the basket of its class; 3 route on the map graph, "
+    "0-3 bricks per area in any pose, explore areas on the way to the baskets."
+)
 ASSIGNMENT = click.option(
     "--assignment",
     "-a",
     type=click.IntRange(1, 3),
     default=3,
     show_default=True,
-    help="Which assignment of the course to run: 1 find, localize and classify one brick per area; "
-    "2 also pick each brick and drop it into the basket of its class; 3 route on the map graph, "
-    "0-3 bricks per area in any pose, explore areas on the way to the baskets.",
+    help=ASSIGNMENT_HELP,
 )
 SEED = click.option(
     "--seed",
@@ -89,8 +95,8 @@ MAP = click.option(
     "map_path",
     type=click.Path(path_type=Path),
     default=None,
-    help="map.txt with start, 4 areas, 11 baskets and the route graph (report §2.0.3). "
-    "Default: maps/assignment<N>.txt.",
+    help="map.txt with start, 4 areas, 11 baskets and the route graph (report §2.0.3): a file, or the name "
+    "of a shipped map (`legocli list maps`). Default: the assignment's shipped map, assignment<N>.",
 )
 
 
@@ -106,7 +112,13 @@ def cli() -> None:
 
 
 @cli.command()
-@ASSIGNMENT
+@click.option(
+    "--assignment",
+    "-a",
+    type=click.IntRange(1, 3),
+    default=None,
+    help=ASSIGNMENT_HELP + " Default: the world's with --world, else 3.",
+)
 @SEED
 @MAP
 @click.option(
@@ -114,14 +126,16 @@ def cli() -> None:
     "world_path",
     type=click.Path(path_type=Path),
     default=None,
-    help="Run on this world file instead of generating one from --seed (see `legocli world`).",
+    help="Run on this world instead of generating one from --seed: a world file (see `legocli world`) or the "
+    "name of a shipped one (`legocli list worlds`, e.g. original-assignment3).",
 )
 @click.option(
     "--out",
     "out_dir",
     type=click.Path(path_type=Path, file_okay=False),
     default=None,
-    help="Output folder. Default: outputs/<assignment>-<seed>/.",
+    help="Output folder. Default: outputs/<assignment>-<seed>/ in the current folder "
+    "(outputs/<world>-<seed>/ with --world).",
 )
 @click.option(
     "--strategy",
@@ -169,7 +183,7 @@ def cli() -> None:
 )
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def run(
-    assignment: int,
+    assignment: int | None,
     seed: int,
     map_path: Path | None,
     world_path: Path | None,
@@ -199,7 +213,7 @@ def run(
     """
     from rich.console import Console
 
-    from legocli.config import REPO_ROOT, fault_profile
+    from legocli.config import fault_profile
     from legocli.config.overrides import load_config
     from legocli.errors import OutputError
     from legocli.mission.outdir import check_writable_folder
@@ -209,11 +223,16 @@ def run(
 
     watch = None
     try:
+        if world_path is not None:
+            world_path, world_assignment = _shipped_or_file_world(world_path)
+            assignment = assignment or world_assignment
+        assignment = assignment or DEFAULT_ASSIGNMENT
         base = make_config(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
         )
         cfg, overrides = load_config(base, config_files, sets)
-        out = out_dir or (REPO_ROOT / "outputs" / f"{assignment}-{seed}")
+        run_name = f"{cfg.mission.assignment}-{seed}" if world_path is None else f"{world_path.stem}-{seed}"
+        out = out_dir or (Path("outputs") / run_name)
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
         console = Console(stderr=True, quiet=quiet)
         watch = open_watch(live, port, gui, speed)  # a busy port or no display fails at once too
@@ -377,6 +396,42 @@ def layout(out_file: Path) -> None:
     except LegoError as err:
         fail(err)
     click.echo(f"wrote {out_file} (Foxglove: Layouts -> Import from file)")
+
+
+def _shipped_or_file_world(value: Path) -> tuple[Path, int]:
+    """The world file of ``--world`` (a path or a shipped world's name) and its assignment.
+
+    Raises:
+        WorldFormatError: not a file nor a shipped name, or not a valid world file.
+    """
+    from legocli.formats.world import load_world
+    from legocli.resources import find_world
+
+    path = find_world(value)
+    return path, load_world(path).assignment
+
+
+@cli.command("list")
+@click.argument("what", type=click.Choice(["maps", "worlds"]))
+def list_command(what: str) -> None:
+    """List the maps or worlds shipped with legocli, by the name --map and --world take.
+
+    Each line: the name, then for a world its assignment, brick count and description, else the
+    file (copy it to make your own).
+    """
+    from legocli.resources import shipped_maps, shipped_worlds
+
+    if what == "maps":
+        for name, path in shipped_maps().items():
+            click.echo(f"{name:24} {path}")
+        return
+    from legocli.formats.world import load_world
+
+    for name, path in shipped_worlds().items():
+        world = load_world(path)
+        about = f"assignment {world.assignment}, {len(world.bricks)} bricks"
+        note = f": {world.note}" if world.note else ""
+        click.echo(f"{name:24} {about}{note}")
 
 
 def main() -> None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from legocli.config.check import check_section, field_hints
@@ -24,13 +23,8 @@ from legocli.config.robot import ArmConfig, BaseConfig, CameraConfig, CamerasCon
 from legocli.config.task import BasketConfig, MissionConfig, TraceConfig, VisionConfig, WorldConfig
 from legocli.errors import ConfigError
 
-REPO_ROOT = Path(__file__).resolve().parent.parent.parent
-"""Checkout root: holds urdf/, maps/, worlds/ (the package is used from a source checkout)."""
-URDF_DIR = REPO_ROOT / "urdf"
-MAPS_DIR = REPO_ROOT / "maps"
-WORLDS_DIR = REPO_ROOT / "worlds"
-ROBOT_URDF = URDF_DIR / "robot.urdf"
-BRICK_URDF_DIR = URDF_DIR / "bricks"
+# The shipped files (urdf/, maps/, worlds/), found with importlib.resources: see legocli/resources.py.
+from legocli.resources import BRICK_URDF_DIR, MAPS_DIR, ROBOT_URDF, URDF_DIR, WORLDS_DIR
 
 
 @dataclass(frozen=True)
@@ -95,7 +89,6 @@ __all__ = [
     "BRICK_URDF_DIR",
     "FAULT_PROFILES",
     "MAPS_DIR",
-    "REPO_ROOT",
     "ROBOT_URDF",
     "URDF_DIR",
     "WORLDS_DIR",

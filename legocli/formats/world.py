@@ -6,14 +6,15 @@ radius and every brick's class, area, pose and colour. Layout (keys sorted when 
 
     {"format": "legocli-world", "version": 1, "assignment": 3, "seed": 7,
      "map": "maps/assignment3.txt", "map_text": "0.0 0.0\\n...", "area_radius_m": 0.15,
-     "settled": false,
+     "settled": false, "note": "optional: where the world comes from",
      "bricks": [{"class": 0, "name": "X1_Y1_Z2", "area": 1, "position": [x, y, z],
                  "orientation_xyzw": [x, y, z, w], "pose": "standing",
                  "colour_rgba": [r, g, b, a]}]}
 
 Positions are metres in the world frame, the brick frame's origin (centre of the bottom face, see
 :mod:`legocli.catalog`); orientations are unit quaternions ``(x, y, z, w)``. ``settled`` tells
-whether the poses were recorded after the physics let the bricks come to rest.
+whether the poses were recorded after the physics let the bricks come to rest. ``note`` (optional)
+says in words where a world comes from, e.g. what was chosen by hand in a shipped example world.
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ _TOP_KEYS = (
     "settled",
     "version",
 )
+_OPTIONAL_TOP_KEYS = ("note",)
 _BRICK_KEYS = ("area", "class", "colour_rgba", "name", "orientation_xyzw", "pose", "position")
 
 
@@ -93,6 +95,7 @@ class WorldSpec:
         area_radius_m: radius of every area, metres.
         settled: True when the poses were recorded after the bricks came to rest.
         bricks: the bricks.
+        note: where the world comes from, in words ("" for none; the file's optional ``note``).
     """
 
     assignment: int
@@ -102,6 +105,7 @@ class WorldSpec:
     area_radius_m: float
     settled: bool
     bricks: tuple[BrickPlacement, ...]
+    note: str = ""
 
     def map_spec(self) -> MapSpec:
         """The map parsed from :attr:`map_text`.
@@ -116,13 +120,15 @@ def _fail(path: str, where: str, message: str) -> WorldFormatError:
     return WorldFormatError(path, None, f"{where}: {message}" if where else message)
 
 
-def _check_keys(obj: Any, keys: tuple[str, ...], where: str, path: str) -> dict[str, Any]:
+def _check_keys(
+    obj: Any, keys: tuple[str, ...], where: str, path: str, optional: tuple[str, ...] = ()
+) -> dict[str, Any]:
     label = where or "the top level"
     if not isinstance(obj, dict):
         raise _fail(path, where, f"expected a JSON object, got {_type_name(obj)}")
-    unknown = sorted(set(obj) - set(keys))
+    unknown = sorted(set(obj) - set(keys) - set(optional))
     if unknown:
-        raise _fail(path, where, f"unknown key {unknown[0]!r} in {label}; expected only {', '.join(keys)}")
+        raise _fail(path, where, f"unknown key {unknown[0]!r} in {label}; expected only {', '.join(sorted((*keys, *optional)))}")
     missing = [k for k in keys if k not in obj]
     if missing:
         raise _fail(path, where, f"missing key {missing[0]!r} in {label}")
@@ -231,7 +237,7 @@ def world_from_dict(data: Any, path: str | Path = "<world>") -> WorldSpec:
             what was expected; line None.
     """
     path = str(path)
-    data = _check_keys(data, _TOP_KEYS, "", path)
+    data = _check_keys(data, _TOP_KEYS, "", path, _OPTIONAL_TOP_KEYS)
     if _string(data["format"], "format", path) != FORMAT_NAME:
         raise _fail(path, "format", f"expected {FORMAT_NAME!r}, got {data['format']!r}")
     version = _int(data["version"], "version", path, 0)
@@ -259,7 +265,8 @@ def world_from_dict(data: Any, path: str | Path = "<world>") -> WorldSpec:
     if not isinstance(bricks, list | tuple):
         raise _fail(path, "bricks", f"expected a list, got {_type_name(bricks)}")
     placements = _bricks(bricks, path, spec_map, area_radius_m)
-    return WorldSpec(assignment, seed, map_path, map_text, area_radius_m, settled, placements)
+    note = _string(data["note"], "note", path) if "note" in data else ""
+    return WorldSpec(assignment, seed, map_path, map_text, area_radius_m, settled, placements, note)
 
 
 def _bricks(bricks: list | tuple, path: str, spec_map: MapSpec, area_radius_m: float) -> tuple[BrickPlacement, ...]:
@@ -339,7 +346,9 @@ def _as_list(value: Any) -> Any:
 
 
 def _to_dict(spec: WorldSpec) -> dict[str, Any]:
+    note = {"note": spec.note} if spec.note else {}  # absent when empty: files without one stay as they were
     return {
+        **note,
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "assignment": spec.assignment,

@@ -15,9 +15,8 @@ from legocli.cli_config import config_options
 
 
 def _default_out(name: str) -> Path:
-    from legocli.config import REPO_ROOT
-
-    return REPO_ROOT / "outputs" / name
+    """``outputs/<name>/`` under the current working directory."""
+    return Path("outputs") / name
 
 
 def _run_reporting_errors(fn, **options) -> None:

@@ -13,10 +13,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from legocli.config import MAPS_DIR, Config, FaultConfig, MissionConfig
-from legocli.errors import LegoError
+from legocli.config import Config, FaultConfig, MissionConfig
+from legocli.errors import LegoError, MapFormatError
 from legocli.formats.mapfile import MapSpec, load_map, parse_map
+from legocli.formats.textfile import read_text
 from legocli.formats.world import WorldSpec, check_world, load_world
+from legocli.resources import find_map, find_world, map_label, shipped_maps
 
 
 @dataclass(frozen=True)
@@ -30,8 +32,8 @@ class RunInputs:
 
 
 def default_map(assignment: int) -> Path:
-    """The shipped map of an assignment."""
-    return MAPS_DIR / f"assignment{assignment}.txt"
+    """The shipped map of an assignment (``assignment<N>``)."""
+    return shipped_maps()[f"assignment{assignment}"]
 
 
 def make_config(
@@ -66,27 +68,36 @@ def make_config(
 def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path: Path | None = None) -> RunInputs:
     """Map and world for a run: the world file when given, else the seed's generated world.
 
+    ``map_path`` and ``world_path`` are files or names of shipped ones (see :mod:`legocli.resources`).
+
     Raises:
         LegoError: bad map or world file, or a world of another assignment.
     """
     assignment = cfg.mission.assignment
+    path = find_map(map_path) if map_path is not None else default_map(assignment)
     if world_path is not None:
-        world = load_world(world_path)
+        world_file = find_world(world_path)
+        world = load_world(world_file)
         if world.assignment != assignment:
-            raise LegoError(f"{world_path}: world is for assignment {world.assignment}, but the run is {assignment}")
+            raise LegoError(f"{world_file}: world is for assignment {world.assignment}, but the run is {assignment}")
         if map_path is not None:
-            return RunInputs(load_map(map_path), str(map_path), world, seed)
+            map_spec = _labelled(load_map(path))
+            return RunInputs(map_spec, map_spec.path, world, seed)
         return RunInputs(parse_map(world.map_text, world.map_path), world.map_path, world, seed)
     from legocli.mission.worldgen import generate_world
 
-    path = Path(map_path) if map_path is not None else default_map(assignment)
-    map_spec = load_map(path)
-    text = path.read_text(encoding="utf-8")
+    map_spec = _labelled(load_map(path))
+    text = read_text(path, MapFormatError, "a map.txt file")
     world = generate_world(assignment, seed, map_spec, text, cfg)
     # Refused before the run, like a world file: a map whose areas overlap can make bricks of two
     # areas interpenetrate.
     check_world(world, f"{path} (the world of seed {seed})")
-    return RunInputs(map_spec, str(path), world, seed)
+    return RunInputs(map_spec, map_spec.path, world, seed)
+
+
+def _labelled(map_spec: MapSpec) -> MapSpec:
+    """The map named as the outputs record it: a shipped map by its name (see ``resources.map_label``)."""
+    return dataclasses.replace(map_spec, path=map_label(map_spec.path))
 
 
 TRACE_NAME = "trace.mcap"

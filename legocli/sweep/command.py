@@ -30,10 +30,8 @@ MAX_TIMEOUT_S = 7 * 24 * 3600.0
 
 
 def default_out_dir(assignment: int, start_seed: int, seeds: int) -> Path:
-    """``outputs/sweep-a<N>-s<S>-k<K>/`` in the checkout."""
-    from legocli.config import REPO_ROOT
-
-    return REPO_ROOT / "outputs" / f"sweep-a{assignment}-s{start_seed}-k{seeds}"
+    """``outputs/sweep-a<N>-s<S>-k<K>/`` under the current working directory."""
+    return Path("outputs") / f"sweep-a{assignment}-s{start_seed}-k{seeds}"
 
 
 class _FaultProfile(click.ParamType):
@@ -163,7 +161,8 @@ class _Progress:
     "map_path",
     type=click.Path(path_type=Path, dir_okay=False),
     default=None,
-    help="map.txt for every episode. Default: maps/assignment<N>.txt.",
+    help="map.txt for every episode: a file, or the name of a shipped map (`legocli list maps`). "
+    "Default: the assignment's shipped map, assignment<N>.",
 )
 @click.option(
     "--strategy",
@@ -284,6 +283,7 @@ def _sweep(
     )
     from legocli.mission.outdir import RunIdentity, check_previous_sweep, check_writable_folder
     from legocli.mission.runner import default_map
+    from legocli.resources import find_map, shipped_map_name
     from legocli.sweep.core import SweepSpec, run_sweep, seeds_range, sweep_document
     from legocli.sweep.executors import make_executor
     from legocli.sweep.spec import make_cells
@@ -297,11 +297,14 @@ def _sweep(
     cfg, overrides = load_config(_config(assignment, strategy, faults), config_files, sets)
     grid = tuple(parse_grid(text) for text in grids)
     cells = make_cells(cfg.to_dict(), grid) if grid else ()  # every cell's config is checked here
-    map_abs = str(map_path.resolve()) if map_path is not None else None
-    load_map(map_abs or default_map(assignment))  # a bad map fails here, once, not in every worker
+    map_file = find_map(map_path) if map_path is not None else default_map(assignment)
+    load_map(map_file)  # a bad map fails here, once, not in every worker
     out_dir = out_dir or default_out_dir(assignment, start_seed, count)
     check_writable_folder(out_dir)
-    map_label = map_abs or str(default_map(assignment))
+    # What the workers are given and the outputs record: a shipped map's name or the file's absolute
+    # path, the same file in every worker whatever its working directory.
+    map_label = shipped_map_name(map_file) or str(map_file.resolve())
+    map_abs = map_label if map_path is not None else None
     grid_record = {key: list(values) for key, values in grid}
     check_previous_sweep(out_dir, RunIdentity(assignment, None, map_label, cfg.to_dict()), force, grid=grid_record)
     fn = _episode_fn(episode)

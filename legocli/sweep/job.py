@@ -34,7 +34,8 @@ class SeedJob:
         seed: the run's seed.
         assignment: the assignment number.
         config: ``Config.to_dict()`` of the sweep.
-        map_path: absolute path of the map given with ``--map``, or None for the assignment's default.
+        map_path: the map given with ``--map`` (a shipped map's name or the file's absolute path), or None
+            for the assignment's default.
         map_label: what ``summary["map"]`` will say (used by ``--resume`` to match results).
         out_dir: the seed's folder when the worker shares our file system; None to write into a
             temporary folder and ship the files back in :attr:`Outcome.files`.

@@ -85,7 +85,8 @@ class SweepSpec:
         config: ``Config.to_dict()`` of the sweep before its grid (flags, --config, --set).
         out_dir: the sweep's folder.
         map_label: the map as the summaries name it (``summary["map"]``).
-        map_path: absolute path of ``--map``, None for the assignment's default map.
+        map_path: ``--map`` as the workers get it (a shipped map's name or the file's absolute path), None
+            for the assignment's default map.
         strategy: the ``--strategy`` given, for the reproducing command (None: default).
         timeout_s: wall-time limit of one episode, seconds; None for no limit.
         resume: read back matching finished episodes instead of running them.

@@ -24,9 +24,10 @@ from legocli.catalog import BRICKS, NUM_CLASSES
 from legocli.errors import WeightsError
 from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
 from legocli.perception.classification.network import BrickCnn
+from legocli.resources import CNN_WEIGHTS
 
-DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "brick_cnn.pt"
-"""The weights shipped with legocli."""
+DEFAULT_WEIGHTS = CNN_WEIGHTS
+"""The weights shipped with legocli (package data, see :mod:`legocli.resources`)."""
 FORMAT = "legocli-brick-cnn"
 VERSION = 1
 
