@@ -128,7 +128,8 @@ def _check_keys(
         raise _fail(path, where, f"expected a JSON object, got {_type_name(obj)}")
     unknown = sorted(set(obj) - set(keys) - set(optional))
     if unknown:
-        raise _fail(path, where, f"unknown key {unknown[0]!r} in {label}; expected only {', '.join(sorted((*keys, *optional)))}")
+        expected = ", ".join(sorted((*keys, *optional)))
+        raise _fail(path, where, f"unknown key {unknown[0]!r} in {label}; expected only {expected}")
     missing = [k for k in keys if k not in obj]
     if missing:
         raise _fail(path, where, f"missing key {missing[0]!r} in {label}")
