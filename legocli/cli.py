@@ -416,8 +416,8 @@ def _shipped_or_file_world(value: Path) -> tuple[Path, int]:
 def list_command(what: str) -> None:
     """List the maps or worlds shipped with legocli, by the name --map and --world take.
 
-    Each line: the name, then for a world its assignment, brick count and description, else the
-    file (copy it to make your own).
+    Each line: the name, then for a map its file (copy it to make your own), for a world its
+    assignment, brick count and what it is.
     """
     from legocli.resources import shipped_maps, shipped_worlds
 
@@ -430,7 +430,7 @@ def list_command(what: str) -> None:
     for name, path in shipped_worlds().items():
         world = load_world(path)
         about = f"assignment {world.assignment}, {len(world.bricks)} bricks"
-        note = f": {world.note}" if world.note else ""
+        note = f": {world.note.split('. ', 1)[0].rstrip('.')}" if world.note else ""  # its first sentence
         click.echo(f"{name:24} {about}{note}")
 
 

@@ -3,7 +3,7 @@
 Never a traceback, and exit 2 comes with exactly one line ``legocli: error: ...`` on stderr.
 Nothing is simulated: world generation, the episode and the sweep loop are stubs (the flags, files
 and folders are checked for real), and the traces given to replay are all broken ones. Everything
-is written under a temporary folder, which is also the working directory and the checkout root.
+is written under a temporary folder, which is also the working directory (where default outputs go).
 The one exception, :func:`test_real_runs_on_random_worlds_end_in_time`, runs the real ``legocli
 run`` on random world files, each in its own process with a tight time budget.
 """
@@ -16,7 +16,6 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import legocli.config
 import legocli.mission.runner as runner
 import legocli.mission.worldgen as worldgen
 import legocli.sweep.core as sweep_core
@@ -59,9 +58,8 @@ def _world(assignment: int) -> WorldSpec:
 
 @pytest.fixture
 def sandbox(tmp_path, monkeypatch):
-    """A temporary checkout root and working directory with files to point flags at; no simulation."""
+    """A temporary working directory (where default outputs go) with files to point flags at; no simulation."""
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(legocli.config, "REPO_ROOT", tmp_path)
     monkeypatch.setattr(worldgen, "generate_world", lambda assignment, *args: _world(assignment))
 
     def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
@@ -135,7 +133,7 @@ def command_line(draw):
     if which == "run":
         flags = {**common, "--world": ins, "--out": outs, "--strategy": _choice("greedy", "plan")}
         flags["--faults"] = _choice("none", "default", "harsh")
-        # Without --out the folder is outputs/<a>-<seed> under the sandbox's checkout root.
+        # Without --out the folder is outputs/<a>-<seed> under the sandbox, the working directory.
         return _command(draw, "run", flags, ("--force", "--quiet", "-q"), required=("--out",))
     if which == "world":
         return _command(draw, "world", {**common, "--output": files, "-o": files}, (), required=("--output",))

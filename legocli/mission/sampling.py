@@ -147,7 +147,7 @@ def _place_area(area, centre, area_radius_m, specs, rng, min_gap_m, clearance_m)
                 break
             placed.append(got)
         else:
-            return [_lift(p, clearance_m) for p, _ in placed]
+            return [lift_to_clearance(p, clearance_m) for p, _ in placed]
     raise ValueError(f"area {area}: cannot fit {len(specs)} bricks in radius {area_radius_m} m")
 
 
@@ -179,7 +179,7 @@ def _place_one(area, centre, area_radius_m, cls, pose, side_sign, colour, placed
     return None
 
 
-def _lift(p: BrickPlacement, clearance_m: float) -> BrickPlacement:
+def lift_to_clearance(p: BrickPlacement, clearance_m: float) -> BrickPlacement:
     """The placement raised so that its lowest point is ``clearance_m`` above the ground."""
     lowest = float((_box_corners(p.brick_class) @ quat_to_matrix(p.orientation_xyzw).T)[:, 2].min())
     x, y, _ = p.position_m
