@@ -13,7 +13,7 @@ def fake_spec(out_dir: Path, seeds=(0, 1, 2), timeout_s: float | None = 20.0, re
         seeds=tuple(seeds),
         config=(config or Config()).to_dict(),
         out_dir=Path(out_dir),
-        map_label="maps/assignment1.txt",
+        map_label="assignment1",
         timeout_s=timeout_s,
         resume=resume,
     )

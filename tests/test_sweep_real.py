@@ -7,7 +7,7 @@ import pytest
 from sweep_helpers import fake_spec
 
 from legocli.mission.outputs import WALL_CLOCK_FIELDS
-from legocli.mission.runner import default_map, make_config
+from legocli.mission.runner import make_config
 from legocli.sweep.aggregate import deterministic_part
 from legocli.sweep.core import run_sweep, sweep_document
 from legocli.sweep.episode import run_seed
@@ -21,7 +21,7 @@ MACHINE_FIELDS = ("command", *WALL_CLOCK_FIELDS)
 
 def _spec(out_dir, resume=False):
     spec = fake_spec(out_dir, seeds=SEEDS, timeout_s=300.0, config=make_config(1), resume=resume)
-    return dataclasses.replace(spec, map_label=str(default_map(1)))
+    return dataclasses.replace(spec, map_label="assignment1")  # how a run records the shipped map
 
 
 def _run(out_dir, executor):
