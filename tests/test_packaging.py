@@ -126,7 +126,8 @@ def test_installed_wheel_runs_from_an_empty_folder(wheel, tmp_path):
     subprocess.run([*install, "--quiet", str(wheel)], check=True, capture_output=True)
     folder = tmp_path / "empty"
     folder.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONHOME")}
+    # As a user's shell runs it: no PYTHON* variables (PYTHONUNBUFFERED would hide C-level prints).
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON") and k != "VIRTUAL_ENV"}
     where = subprocess.run(
         [str(python), "-c", "import legocli.resources as r; print(r.__file__); print(r.ROBOT_URDF)"],
         cwd=folder,

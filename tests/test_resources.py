@@ -130,8 +130,16 @@ def test_list_shows_what_is_shipped():
     assert CliRunner().invoke(cli, ["list", "bricks"]).exit_code == 2
 
 
-def test_importing_the_simulator_prints_nothing():
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"PYTHONPATH": str(CHECKOUT)}
-    code = "import legocli.sim.scene, pybullet; print('done')"
+def test_the_simulator_prints_nothing_of_its_own():
+    # As a user's shell runs it: no PYTHONUNBUFFERED, so C's stdout is buffered and what pybullet
+    # printed while silenced would come out at exit unless it was flushed in time.
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")} | {"PYTHONPATH": str(CHECKOUT)}
+    code = (
+        "from legocli.config import Config\n"
+        "from legocli.sim.scene import Scene\n"
+        "import pybullet\n"
+        "Scene(Config(), []).add_robot(0.0, 0.0, 0.0)\n"
+        "print('done')\n"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert result.stdout == "done\n" and result.stderr == ""

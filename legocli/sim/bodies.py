@@ -7,10 +7,6 @@ These helpers convert once, here.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
-
 import numpy as np
 import pybullet as pb
 
@@ -33,25 +29,3 @@ def frame_pose(client: int, body: int, T_com_link: np.ndarray) -> tuple[tuple, t
     """World pose of a body's base URDF frame as (position, quaternion xyzw) tuples."""
     T = T_world_frame(client, body, T_com_link)
     return tuple(float(v) for v in T[:3, 3]), tuple(float(v) for v in matrix_to_quat(T[:3, :3]))
-
-
-@contextlib.contextmanager
-def native_output_silenced():
-    """Silence what PyBullet's C code prints to stdout/stderr (it reports every merged link).
-
-    Python-level streams are flushed first; the file descriptors are restored afterwards, so
-    legocli's own output (tables on stdout, progress on stderr) stays clean.
-    """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)

@@ -17,7 +17,8 @@ from legocli.geometry.transforms import quat_from_yaw, quat_to_matrix, se3
 from legocli.kinematics.names import ARM_JOINT_NAMES as ARM_JOINTS
 from legocli.kinematics.names import FINGER_JOINT_NAMES as FINGER_JOINTS
 from legocli.kinematics.names import WHEEL_JOINT_NAMES as WHEEL_JOINTS
-from legocli.sim.bodies import T_world_frame, com_to_link, native_output_silenced
+from legocli.sim.bodies import T_world_frame, com_to_link
+from legocli.sim.quiet import native_output_silenced
 
 FINGER_SQUEEZE_FORCE_N = 20.0
 
