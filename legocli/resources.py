@@ -3,8 +3,8 @@
 The repository's top-level folders ``urdf/``, ``maps/`` and ``worlds/`` travel inside the wheel as the
 data packages ``legocli.urdf``, ``legocli.maps`` and ``legocli.worlds`` (``package-dir`` in
 pyproject.toml maps them: one copy of each file), and the CNN weights as package data beside the
-classifier (``legocli/perception/classification/weights/``). They are found with :mod:`importlib.resources`, so a wheel, ``pipx install`` or
-an editable install all work from any folder.
+classifier (``legocli/perception/classification/weights/``). They are found with
+:mod:`importlib.resources`, so a wheel, ``pipx install`` or an editable install all work from any folder.
 
 One exception, for development: when this ``legocli`` is imported from a source checkout (the folder
 above the package holds ``pyproject.toml`` and the data folder), the checkout's own folders are used.

@@ -28,16 +28,16 @@ VERSION = "version"
 MAY_IMPORT: dict[str, set[str]] = {
     # the shell, and the tools above the mission
     CLI: {"cli_support", "cli_config", "learning", "sweep", "mission", "sim", "trace", "perception", "formats"}
-    | {"config", "catalog", "errors", VERSION},
+    | {"config", "resources", "catalog", "errors", VERSION},
     "learning": {"mission", "sim", "perception", "formats", "geometry", "config", "catalog", "errors"},
     "sweep": {"mission", "trace", "formats", "config", "catalog", "errors"},
     # the mission, over the subsystems
     "mission": {"sim", "planning", "control", "kinematics", "perception", "formats", "trace", "geometry"}
-    | {"config", "catalog", "errors", VERSION},
+    | {"config", "resources", "catalog", "errors", VERSION},
     # the subsystems: sim reads the trace's kinematic-state type; trace never imports sim or mission
     "sim": {"kinematics", "trace", "formats", "geometry", "config", "catalog", "errors"},
     "trace": {"formats", "geometry", "config", "catalog", "errors", VERSION},
-    "perception": {"assets", "geometry", "config", "catalog", "errors"},
+    "perception": {"assets", "geometry", "config", "resources", "catalog", "errors"},
     "kinematics": {"geometry", "config", "errors"},
     # formats checks world files against the bricks' collision hulls (assets), as the physics sees them
     "formats": {"assets", "planning", "geometry", "config", "catalog", "errors"},
@@ -49,7 +49,8 @@ MAY_IMPORT: dict[str, set[str]] = {
     # the base every layer may stand on
     "cli_support": {"errors"},
     "cli_config": set(),
-    "config": {"control", "errors"},
+    "config": {"control", "resources", "errors"},
+    "resources": {"errors"},
     "catalog": set(),
     "errors": set(),
     VERSION: set(),
