@@ -14,8 +14,8 @@ import click
 
 from legocli import __version__
 from legocli.cli_config import config_options
+from legocli.cli_options import ASSIGNMENT, CLASSIFIER, FAULTS, MAP, RUN_ASSIGNMENT, SEED, WEIGHTS, WORLD
 from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
-from legocli.config import FAULT_PROFILES
 from legocli.errors import LegoError
 
 DEFAULT_ASSIGNMENT = 3
@@ -44,62 +44,6 @@ class _Group(click.Group):
         sys.exit(code if isinstance(code, int) else 0)
 
 
-ASSIGNMENT_HELP = (
-    "Which assignment of the course to run: 1 find, localize and classify one brick per area; "
-    "2 also pick each brick and drop it into the basket of its class; 3 route on the map graph, "
-    "0-3 bricks per area in any pose, explore areas on the way to the baskets."
-)
-ASSIGNMENT = click.option(
-    "--assignment",
-    "-a",
-    type=click.IntRange(1, 3),
-    default=3,
-    show_default=True,
-    help=ASSIGNMENT_HELP,
-)
-SEED = click.option(
-    "--seed",
-    "-s",
-    type=click.IntRange(0, 2**32 - 1),
-    default=0,
-    show_default=True,
-    help="Seed of the random world and of every noise source of the run.",
-)
-FAULTS = click.option(
-    "--faults",
-    type=click.Choice(list(FAULT_PROFILES)),
-    default="none",
-    show_default=True,
-    help="Fault profile: wheel slip, pose-sensor bias and noise, camera noise, blur and lighting, grasps that "
-    "slip, bricks nudged before a pick (profiles are described in legocli/config.py). Faults are seeded and "
-    "recorded in the outputs.",
-)
-CLASSIFIER = click.option(
-    "--classifier",
-    type=click.Choice(["geometry", "cnn", "fused"]),
-    default=None,
-    show_default=True,
-    help="Brick classifier: geometry measured in the depth image, the CNN trained on the simulator's "
-    "camera crops, or both fused (with a second look from another viewpoint when they disagree). "
-    "Default: the config's (vision.classifier).",
-)
-WEIGHTS = click.option(
-    "--weights",
-    "cnn_weights",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="CNN weights file (default: the weights shipped with legocli; see `legocli train-classifier`).",
-)
-MAP = click.option(
-    "--map",
-    "map_path",
-    type=click.Path(path_type=Path),
-    default=None,
-    help="map.txt with start, 4 areas, 11 baskets and the route graph (report §2.0.3): a file, or the name "
-    "of a shipped map (`legocli list maps`). Default: the assignment's shipped map, assignment<N>.",
-)
-
-
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="legocli")
 def cli() -> None:
@@ -112,23 +56,10 @@ def cli() -> None:
 
 
 @cli.command()
-@click.option(
-    "--assignment",
-    "-a",
-    type=click.IntRange(1, 3),
-    default=None,
-    help=ASSIGNMENT_HELP + " Default: the world's with --world, else 3.",
-)
+@RUN_ASSIGNMENT
 @SEED
 @MAP
-@click.option(
-    "--world",
-    "world_path",
-    type=click.Path(path_type=Path),
-    default=None,
-    help="Run on this world instead of generating one from --seed: a world file (see `legocli world`) or the "
-    "name of a shipped one (`legocli list worlds`, e.g. original-assignment3).",
-)
+@WORLD
 @click.option(
     "--out",
     "out_dir",

@@ -27,8 +27,8 @@ VERSION = "version"
 
 MAY_IMPORT: dict[str, set[str]] = {
     # the shell, and the tools above the mission
-    CLI: {"cli_support", "cli_config", "learning", "sweep", "mission", "sim", "trace", "perception", "formats"}
-    | {"config", "resources", "catalog", "errors", VERSION},
+    CLI: {"cli_support", "cli_config", "cli_options", "learning", "sweep", "mission", "sim", "trace", "perception"}
+    | {"formats", "config", "resources", "catalog", "errors", VERSION},
     "learning": {"mission", "sim", "perception", "formats", "geometry", "config", "catalog", "errors"},
     "sweep": {"mission", "trace", "formats", "config", "catalog", "errors"},
     # the mission, over the subsystems
@@ -49,6 +49,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     # the base every layer may stand on
     "cli_support": {"errors"},
     "cli_config": set(),
+    "cli_options": {"config"},
     "config": {"control", "resources", "errors"},
     "resources": {"errors"},
     "catalog": set(),

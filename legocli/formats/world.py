@@ -13,8 +13,7 @@ radius and every brick's class, area, pose and colour. Layout (keys sorted when 
 
 Positions are metres in the world frame, the brick frame's origin (centre of the bottom face, see
 :mod:`legocli.catalog`); orientations are unit quaternions ``(x, y, z, w)``. ``settled`` tells
-whether the poses were recorded after the physics let the bricks come to rest. ``note`` (optional)
-says in words where a world comes from, e.g. what was chosen by hand in a shipped example world.
+whether the poses were recorded after the physics let the bricks come to rest; ``note`` (optional) where it comes from.
 """
 
 from __future__ import annotations
@@ -120,9 +119,7 @@ def _fail(path: str, where: str, message: str) -> WorldFormatError:
     return WorldFormatError(path, None, f"{where}: {message}" if where else message)
 
 
-def _check_keys(
-    obj: Any, keys: tuple[str, ...], where: str, path: str, optional: tuple[str, ...] = ()
-) -> dict[str, Any]:
+def _check_keys(obj: Any, keys: tuple[str, ...], where: str, path: str, optional: tuple = ()) -> dict[str, Any]:
     label = where or "the top level"
     if not isinstance(obj, dict):
         raise _fail(path, where, f"expected a JSON object, got {_type_name(obj)}")
@@ -347,9 +344,8 @@ def _as_list(value: Any) -> Any:
 
 
 def _to_dict(spec: WorldSpec) -> dict[str, Any]:
-    note = {"note": spec.note} if spec.note else {}  # absent when empty: files without one stay as they were
     return {
-        **note,
+        **({"note": spec.note} if spec.note else {}),  # absent when empty: files without one stay as they were
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "assignment": spec.assignment,
