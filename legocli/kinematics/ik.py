@@ -1,17 +1,25 @@
-"""Inverse kinematics of the arm: damped least squares with random restarts.
+"""Inverse kinematics of the arm: the UR5's closed form, damped least squares where it cannot serve.
 
-Each attempt iterates ``dq = J^T (J J^T + lambda^2 I)^-1 e`` (Wampler 1986; Siciliano et al. ch. 3.7)
-where ``e = log6(T_current^-1 T_target)`` is the 6-D pose error in the current frame and ``J`` the
-frame Jacobian corrected by ``Jlog6`` so that the Newton step is exact for the log error. Joint
-limits are kept by clipping every iterate. Attempts start from the seed (the current configuration),
-from the seed with the UR wrist flipped to its other branch (q4 + pi, -q5, q6 + pi), and from both of
-these with the last joint pre-turned by the orientation error about its axis (the gripper's yaw);
-then random restarts from the caller's generator cover the remaining solution families.
+For frames carried by the flange (``tool0``, ``tcp_link``), the up to eight closed-form solutions of
+:mod:`legocli.kinematics.ur5_analytic` are the attempts: each is shifted by whole turns towards the
+seed within the joint limits and checked with Pinocchio's forward kinematics (an attempt that
+misses the tolerance, say after clipping to a limit, is polished by the descent below).
+
+When no closed-form attempt reaches the target (out of reach, or another frame), the damped least
+squares takes over: each attempt iterates ``dq = J^T (J J^T + lambda^2 I)^-1 e`` (Wampler 1986;
+Siciliano et al. ch. 3.7) where ``e = log6(T_current^-1 T_target)`` is the 6-D pose error in the
+current frame and ``J`` the frame Jacobian corrected by ``Jlog6`` so that the Newton step is exact
+for the log error. Joint limits are kept by clipping every iterate. Attempts start from the seed
+(the current configuration), from the seed with the UR wrist flipped to its other branch (q4 + pi,
+-q5, q6 + pi), and from both of these with the last joint pre-turned by the orientation error about
+its axis (the gripper's yaw); then random restarts from the caller's generator cover the remaining
+solution families.
 
 Among the attempts that reach the target and keep clear of the base body and of the ground, the one
 closest to the seed wins: the largest joint move first (it sets a synchronised trajectory's duration),
 then the Euclidean distance. Failure is a value: :class:`IKResult` with ``success=False`` and the
-attempt with the smallest pose error (a tiny error then means "reachable, but only by colliding").
+attempt with the smallest pose error (a tiny error then means "reachable, but only by colliding":
+the closed form lists every solution family, so no descent is tried then).
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ import pinocchio as pin
 from legocli.geometry.transforms import rot_x, rot_z
 from legocli.kinematics.model import ArmModel
 from legocli.kinematics.names import TCP_LINK
+from legocli.kinematics.ur5_analytic import inverse as ur5_inverse
 
 _TWO_PI = 2.0 * math.pi
 
@@ -176,6 +185,50 @@ def _align_last_joint(arm: ArmModel, q: np.ndarray, T_target: pin.SE3, frame: st
     return np.clip(_closest_turn(aligned, q, arm.lower_rad, arm.upper_rad), arm.lower_rad, arm.upper_rad)
 
 
+def _closed_form_starts(arm: ArmModel, T_base_target: np.ndarray, frame: str, seed: np.ndarray) -> list[np.ndarray]:
+    """The closed-form solutions for ``frame`` at the target, each the nearest turn to the seed within limits."""
+    T_tool0_frame = arm.flange_offset(frame)
+    if T_tool0_frame is None:
+        return []
+    T_mount_tool0 = np.linalg.solve(arm.T_base_mount, T_base_target) @ np.linalg.inv(T_tool0_frame)
+    lower, upper = arm.lower_rad, arm.upper_rad
+    return [np.clip(_closest_turn(q, seed, lower, upper), lower, upper) for q in ur5_inverse(T_mount_tool0, seed[5])]
+
+
+class _Search:
+    """The attempts of one query: the closest one, and the clear solution nearest to the seed."""
+
+    def __init__(self, arm: ArmModel, T_target: pin.SE3, seed: np.ndarray, frame: str, opts: IKOptions) -> None:
+        self.arm, self.T_target, self.seed, self.frame, self.opts = arm, T_target, seed, frame, opts
+        self.iterations = 0
+        self.reached_any = False
+        self.closest: _Attempt | None = None  # smallest pose error, whether clear or not
+        self.chosen: _Attempt | None = None  # clear solution nearest to the seed
+
+    def attempt(self, start: np.ndarray) -> None:
+        """Descend from ``start`` (no iteration when it is already a solution) and keep what it gives."""
+        arm, opts, seed = self.arm, self.opts, self.seed
+        q, position_error, orientation_error, iterations = _descend(arm, self.T_target, start, self.frame, opts)
+        self.iterations += iterations
+        q = _closest_turn(q, seed, arm.lower_rad, arm.upper_rad)
+        attempt = _Attempt(
+            q=q,
+            position_error_m=position_error,
+            orientation_error_rad=orientation_error,
+            miss=position_error + orientation_error,
+            move_key=_move_key(q, seed),
+        )
+        if self.closest is None or attempt.miss < self.closest.miss:
+            self.closest = attempt
+        reached = position_error <= opts.position_tolerance_m and orientation_error <= opts.orientation_tolerance_rad
+        self.reached_any = self.reached_any or reached
+        if not reached or (self.chosen is not None and attempt.move_key >= self.chosen.move_key):
+            return
+        clearance = arm.clearance(q)
+        if clearance.base_m >= opts.base_margin_m and clearance.ground_m >= opts.ground_margin_m:
+            self.chosen = attempt
+
+
 def solve_ik(
     arm: ArmModel,
     T_base_target: np.ndarray,
@@ -189,9 +242,10 @@ def solve_ik(
     Args:
         arm: the arm model.
         T_base_target: target pose of ``frame`` in the base frame, 4x4.
-        q_seed: current joint angles, rad, shape (6,): the first attempt's start and the reference
-            for choosing among solutions.
-        rng: the run's random generator, used for the restarts only.
+        q_seed: current joint angles, rad, shape (6,): the reference for choosing among solutions
+            (and the first descent's start).
+        rng: the run's random generator, used for the descent's restarts only (not drawn from when
+            the closed form reaches the target).
         frame: the frame to place (``tcp_link`` or ``tool0``).
         options: tolerances and limits; defaults to :class:`IKOptions`.
 
@@ -200,41 +254,30 @@ def solve_ik(
         the attempt that came closest.
     """
     opts = options or IKOptions()
-    T_target = pin.SE3(np.asarray(T_base_target, dtype=float))
+    T_base_target = np.asarray(T_base_target, dtype=float)
+    T_target = pin.SE3(T_base_target)
     seed = np.clip(np.asarray(q_seed, dtype=float).reshape(-1), arm.lower_rad, arm.upper_rad)
-    near = [seed, _wrist_flip(seed, arm)]
-    near += [_align_last_joint(arm, q, T_target, frame) for q in near]
-    starts = near + [_restart_seed(arm, rng) for _ in range(opts.restarts)]
-    total_iterations = 0
-    closest: _Attempt | None = None  # smallest pose error, whether clear or not
-    chosen: _Attempt | None = None  # clear solution nearest to the seed
-    for start in starts:
-        q, position_error, orientation_error, iterations = _descend(arm, T_target, start, frame, opts)
-        total_iterations += iterations
-        q = _closest_turn(q, seed, arm.lower_rad, arm.upper_rad)
-        move = np.abs(q - seed)
-        attempt = _Attempt(
-            q=q,
-            position_error_m=position_error,
-            orientation_error_rad=orientation_error,
-            miss=position_error + orientation_error,
-            move_key=(float(move.max()), float(np.linalg.norm(move))),
-        )
-        if closest is None or attempt.miss < closest.miss:
-            closest = attempt
-        reached = position_error <= opts.position_tolerance_m and orientation_error <= opts.orientation_tolerance_rad
-        if not reached or (chosen is not None and attempt.move_key >= chosen.move_key):
-            continue
-        clearance = arm.clearance(q)
-        if clearance.base_m >= opts.base_margin_m and clearance.ground_m >= opts.ground_margin_m:
-            chosen = attempt
-    best = chosen if chosen is not None else closest
+    search = _Search(arm, T_target, seed, frame, opts)
+    # Nearest to the seed first, so the clearance of farther solutions is rarely computed.
+    for start in sorted(_closed_form_starts(arm, T_base_target, frame, seed), key=lambda q: _move_key(q, seed)):
+        search.attempt(start)
+    if not search.reached_any:
+        near = [seed, _wrist_flip(seed, arm)]
+        near += [_align_last_joint(arm, q, T_target, frame) for q in near]
+        for start in near + [_restart_seed(arm, rng) for _ in range(opts.restarts)]:
+            search.attempt(start)
+    best = search.chosen if search.chosen is not None else search.closest
     q = best.q.copy()
     q.setflags(write=False)
     return IKResult(
         q=q,
         position_error_m=float(best.position_error_m),
         orientation_error_rad=float(best.orientation_error_rad),
-        iterations=total_iterations,
-        success=chosen is not None,
+        iterations=search.iterations,
+        success=search.chosen is not None,
     )
+
+
+def _move_key(q: np.ndarray, seed: np.ndarray) -> tuple[float, float]:
+    move = np.abs(q - seed)
+    return float(move.max()), float(np.linalg.norm(move))

@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from legocli.config import ROBOT_URDF
-from legocli.kinematics.names import ARM_JOINT_NAMES, BASE_LINK, TCP_LINK
+from legocli.kinematics.names import ARM_JOINT_NAMES, BASE_LINK, TCP_LINK, TOOL0_LINK
 
 _GROUND_THICKNESS_M = 1.0
 _GROUND_HALF_SIZE_M = 50.0
@@ -57,7 +57,15 @@ class ArmModel:
         self.upper_rad = np.array(model.upperPositionLimit, dtype=float)
         self.velocity_limit_radps = np.array(model.velocityLimit, dtype=float)
         self.effort_limit_nm = np.array(model.effortLimit, dtype=float)
-        for array in (self.lower_rad, self.upper_rad, self.velocity_limit_radps, self.effort_limit_nm):
+        # The DH chain's ends: frame 0 is the first joint's placement (the arm's mount), frame 6 is tool0.
+        self.T_base_mount = model.jointPlacements[1].homogeneous.copy()
+        for array in (
+            self.lower_rad,
+            self.upper_rad,
+            self.velocity_limit_radps,
+            self.effort_limit_nm,
+            self.T_base_mount,
+        ):
             array.setflags(write=False)
 
     @classmethod
@@ -125,6 +133,20 @@ class ArmModel:
         if q.shape != (self.nq,):
             raise ValueError(f"expected {self.nq} joint angles, got shape {q.shape}")
         return q
+
+    def flange_offset(self, frame: str) -> np.ndarray | None:
+        """``T_tool0_frame`` of a frame carried rigidly by the flange (the last joint's body), else None.
+
+        With :attr:`T_base_mount` it turns the closed-form UR5 kinematics of ``tool0`` into those of
+        ``frame``: ``T_base_frame = T_base_mount @ T_mount_tool0 @ T_tool0_frame``.
+        """
+        model = self._model
+        last_joint = model.njoints - 1
+        target = model.frames[self._frame_id(frame)]
+        flange = model.frames[self._frame_id(TOOL0_LINK)]
+        if target.parentJoint != last_joint or flange.parentJoint != last_joint:
+            return None
+        return flange.placement.actInv(target.placement).homogeneous
 
     def fk(self, q: np.ndarray, frame: str = TCP_LINK) -> np.ndarray:
         """Pose of a frame in the base frame.
