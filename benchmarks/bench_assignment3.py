@@ -1,6 +1,6 @@
 """Assignment 3 over many seeds on several maps: baskets, localization, classification, routes.
 
-Usage: python benchmarks/bench_assignment3.py [--seeds 30] [--maps maps/assignment3.txt ...]
+Usage: python benchmarks/bench_assignment3.py [--seeds 30] [--start-seed 0] [--maps maps/assignment3.txt ...]
        [--strategies greedy plan] [--jobs 2]
 
 For every map and strategy: bricks in the basket of their true class, localization error max and
@@ -45,15 +45,17 @@ def one(args: tuple[str, str, int]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--start-seed", type=int, default=0)
     ap.add_argument("--maps", nargs="+", default=[str(default_map(3))])
     ap.add_argument("--strategies", nargs="+", default=["greedy", "plan"])
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
+    seeds = range(args.start_seed, args.start_seed + args.seeds)
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs) as pool:
         for map_path in args.maps:
             for strategy in args.strategies:
-                rows = list(pool.map(one, [(map_path, strategy, seed) for seed in range(args.seeds)]))
+                rows = list(pool.map(one, [(map_path, strategy, seed) for seed in seeds]))
                 bricks = [b for r in rows for b in r["summary"]["bricks"] if b["true_class"] is not None]
                 right = sum(1 for b in bricks if b.get("in_right_basket"))
                 errs = [b["localization_error_m"] for b in bricks if b["localization_error_m"] is not None]
