@@ -136,3 +136,14 @@ def by_name(name: str) -> BrickClass:
         if b.name == name:
             return b
     raise KeyError(f"unknown brick class name {name!r}")
+
+
+BRIGHT_COLOURS = (
+    (0.90, 0.10, 0.10, 1.0),
+    (0.95, 0.75, 0.05, 1.0),
+    (0.10, 0.45, 0.90, 1.0),
+    (0.15, 0.75, 0.25, 1.0),
+    (0.95, 0.95, 0.95, 1.0),
+    (0.95, 0.45, 0.05, 1.0),
+)
+"""Brick colours; all far above the localization threshold on the black floor."""

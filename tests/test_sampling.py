@@ -9,7 +9,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from legocli.catalog import brick
+from legocli.catalog import BRIGHT_COLOURS, brick
 from legocli.config import MAPS_DIR
 from legocli.formats.mapfile import format_map, load_map
 from legocli.formats.world import POSES, WorldSpec, parse_world, world_to_json
@@ -24,7 +24,6 @@ from legocli.mission.sampling import (
     pose_rotation,
     sample_assignment3,
 )
-from legocli.mission.worldgen import BRIGHT_COLOURS
 
 MAP = load_map(MAPS_DIR / "assignment3.txt")
 RADIUS_M = 0.15

@@ -17,11 +17,10 @@ import math
 
 import numpy as np
 
-from legocli.catalog import brick
+from legocli.catalog import BRIGHT_COLOURS, brick
 from legocli.config import ROBOT_URDF, Config
 from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
-from legocli.mission.worldgen import BRIGHT_COLOURS
 
 
 def T_base_camera(name: str) -> np.ndarray:

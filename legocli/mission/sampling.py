@@ -1,6 +1,7 @@
-"""Random bricks of assignment 3: 0-3 per area, any class, standing, lying or upside down.
+"""Random bricks in the areas: one standing brick per area (assignments 1-2), or 0-3 per area, any
+class, standing, lying or upside down (assignment 3).
 
-Each brick's footprint (the ground projection of its bounding box, a rotated rectangle) lies
+In assignment 3 (:func:`sample_assignment3`) each brick's footprint (the ground projection of its bounding box, a rotated rectangle) lies
 entirely inside its area, at least ``min_gap_m`` from every other footprint. Poses:
 
 * ``standing``: brick frame = world frame up to yaw (studs up);
@@ -24,12 +25,12 @@ import math
 
 import numpy as np
 
-from legocli.catalog import NUM_CLASSES, brick
+from legocli.catalog import BRIGHT_COLOURS, NUM_CLASSES, brick
+from legocli.config import Config
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import POSES, BrickPlacement
 from legocli.geometry.polygons import convex_hull, polygon_gap, polygon_inside_circle
-from legocli.geometry.transforms import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
-from legocli.mission.worldgen import BRIGHT_COLOURS
+from legocli.geometry.transforms import matrix_to_quat, quat_from_yaw, quat_to_matrix, rot_x, rot_y, rot_z
 
 MAX_BRICKS_PER_AREA = 3
 """The report's maximum (section 2.0.3); the minimum is 0."""
@@ -83,6 +84,29 @@ def footprint_polygon(brick_class: int, position_m, orientation_xyzw) -> np.ndar
 def placement_footprint(placement: BrickPlacement) -> np.ndarray:
     """:func:`footprint_polygon` of a placement."""
     return footprint_polygon(placement.brick_class, placement.position_m, placement.orientation_xyzw)
+
+
+def sample_assignment1(map_spec: MapSpec, cfg: Config, rng: np.random.Generator) -> list[BrickPlacement]:
+    """One standing brick per area: random class, yaw, and centre uniform in the area's disc."""
+    out = []
+    radius = cfg.world.area_radius_m
+    for area, (cx, cy) in enumerate(map_spec.areas_xy, start=1):
+        cls = int(rng.integers(NUM_CLASSES))
+        r = radius * math.sqrt(float(rng.random()))
+        a = 2.0 * math.pi * float(rng.random())
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        colour = BRIGHT_COLOURS[int(rng.integers(len(BRIGHT_COLOURS)))]
+        out.append(
+            BrickPlacement(
+                brick_class=cls,
+                area=area,
+                position_m=(cx + r * math.cos(a), cy + r * math.sin(a), cfg.world.drop_height_m),
+                orientation_xyzw=quat_from_yaw(yaw),
+                pose="standing",
+                colour_rgba=colour,
+            )
+        )
+    return out
 
 
 def _sample_pose(brick_class: int, rng: np.random.Generator) -> tuple[str, int]:

@@ -6,49 +6,14 @@ bricks alone, so the same seed always gives the same settled world.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from legocli.catalog import NUM_CLASSES
 from legocli.config import Config
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import BrickPlacement, WorldSpec
-from legocli.geometry.transforms import quat_from_yaw, quat_to_matrix
+from legocli.geometry.transforms import quat_to_matrix
+from legocli.mission.sampling import sample_assignment1, sample_assignment3
 from legocli.mission.seeds import WORLD_STREAM, child_rng
-
-BRIGHT_COLOURS = (
-    (0.90, 0.10, 0.10, 1.0),
-    (0.95, 0.75, 0.05, 1.0),
-    (0.10, 0.45, 0.90, 1.0),
-    (0.15, 0.75, 0.25, 1.0),
-    (0.95, 0.95, 0.95, 1.0),
-    (0.95, 0.45, 0.05, 1.0),
-)
-"""Brick colours; all far above the localization threshold on the black floor."""
-
-
-def sample_assignment1(map_spec: MapSpec, cfg: Config, rng: np.random.Generator) -> list[BrickPlacement]:
-    """One standing brick per area: random class, yaw, and centre uniform in the area's disc."""
-    out = []
-    radius = cfg.world.area_radius_m
-    for area, (cx, cy) in enumerate(map_spec.areas_xy, start=1):
-        cls = int(rng.integers(NUM_CLASSES))
-        r = radius * math.sqrt(float(rng.random()))
-        a = 2.0 * math.pi * float(rng.random())
-        yaw = float(rng.uniform(-math.pi, math.pi))
-        colour = BRIGHT_COLOURS[int(rng.integers(len(BRIGHT_COLOURS)))]
-        out.append(
-            BrickPlacement(
-                brick_class=cls,
-                area=area,
-                position_m=(cx + r * math.cos(a), cy + r * math.sin(a), cfg.world.drop_height_m),
-                orientation_xyzw=quat_from_yaw(yaw),
-                pose="standing",
-                colour_rgba=colour,
-            )
-        )
-    return out
 
 
 def settle(bricks: list[BrickPlacement], cfg: Config) -> list[BrickPlacement]:
@@ -107,8 +72,6 @@ def generate_world(assignment: int, seed: int, map_spec: MapSpec, map_text: str,
     if assignment in (1, 2):
         bricks = sample_assignment1(map_spec, cfg, rng)
     else:
-        from legocli.mission.sampling import sample_assignment3
-
         bricks = sample_assignment3(map_spec, cfg.world.area_radius_m, rng)
     return WorldSpec(
         assignment=assignment,
