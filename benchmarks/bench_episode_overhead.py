@@ -37,8 +37,8 @@ def bare_stepping(cfg: Config, world, map_spec, steps: int, commands=None) -> fl
     """Wall time of ``steps`` physics steps of the episode's scene, optionally re-applying wheel commands."""
     with Scene(cfg, world.bricks) as scene:
         robot = scene.add_robot(*map_spec.start_xy, cfg.base.start_yaw_rad)
-        robot.reset_arm(CARRY_Q_RAD, 0.085)
-        scene.step(round(0.5 / cfg.sim.physics_dt_s))
+        robot.reset_arm(CARRY_Q_RAD, cfg.arm.start_gripper_opening_m)
+        scene.step(round(cfg.mission.start_settle_time_s / cfg.sim.physics_dt_s))
         n = cfg.sim.steps_per_control
         b = cfg.base
         t = time.perf_counter()

@@ -207,6 +207,7 @@ class ArmConfig:
         pick_distance_m: distance from the base to a brick it stops to pick.
         basket_stop_distance_m: distance from the base to a basket it stops at to drop.
         ik_restarts: [restarts] random restarts of the inverse kinematics.
+        start_gripper_opening_m: gripper opening when the episode starts (fully open).
     """
 
     joint_speed_limit_radps: Positive = 3.0
@@ -236,6 +237,7 @@ class ArmConfig:
     # closer, turning away after a drop swings the base's corner into the basket.
     basket_stop_distance_m: Positive = 0.85
     ik_restarts: Count = 12
+    start_gripper_opening_m: Annotated[float, Bounds(ge=0, le=0.085)] = 0.085
 
     def __post_init__(self) -> None:
         check_section(self, "arm")

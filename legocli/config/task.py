@@ -27,6 +27,7 @@ class VisionConfig:
         cnn_weights: [path] weights file of the CNN; empty for the ones shipped in the package.
         second_look_confidence: [fraction] below this fused confidence, or on disagreement, look again.
         second_look_turn_rad: how far the base turns for the second look.
+        second_look_match_radius_m: a detection of the second look this close to a doubtful brick is that brick.
         drop_check_min_rise_m: how much closer a pixel must come to count as a dropped brick.
         drop_check_min_px: [px] how many such pixels make a dropped brick.
     """
@@ -40,6 +41,7 @@ class VisionConfig:
     # another viewpoint before deciding.
     second_look_confidence: Annotated[float, Bounds(ge=0, le=1)] = 0.9
     second_look_turn_rad: float = 0.15
+    second_look_match_radius_m: Positive = 0.03
     drop_check_min_rise_m: Positive = 0.004
     drop_check_min_px: PositiveInt = 30
 
@@ -108,6 +110,13 @@ class MissionConfig:
         slip_backup_m: how far the base backs up to look for a brick that slipped from the gripper.
         slip_search_m: radius around where a slipped brick should have fallen to look for it.
         max_drop_attempts: [drops] drops of one brick at most; a missed one is picked up again.
+        start_settle_time_s: standing time before the mission clock starts (the robot comes to rest on its wheels).
+        area_margin_m: a detected centre counts as inside an area up to this far beyond its radius.
+        obstacle_target_radius_m: approaching a point, a basket or area this close to it is the target, not an
+            obstacle to keep clear of.
+        obstacle_area_margin_m: an area as an obstacle of the base: its radius plus this margin.
+        slip_fall_ahead_m: a brick slipped out on the way is looked for this far ahead of the base.
+        slip_settle_time_s: standing time after a slip, for the fallen brick to come to rest.
     """
 
     assignment: Literal[1, 2, 3] = 3
@@ -119,6 +128,14 @@ class MissionConfig:
     # Radius around where a slipped brick should have fallen to look for it (it rolls and bounces).
     slip_search_m: Positive = 0.8
     max_drop_attempts: PositiveInt = 3
+    start_settle_time_s: NonNegative = 0.5
+    # A brick's half-length: its centre may lie beyond the area's circle while the brick is in it.
+    area_margin_m: NonNegative = 0.07
+    obstacle_target_radius_m: NonNegative = 0.3
+    obstacle_area_margin_m: NonNegative = 0.05
+    # It falls from the carry pose over the base's front, the base still braking.
+    slip_fall_ahead_m: float = 0.5
+    slip_settle_time_s: NonNegative = 1.0
 
     def __post_init__(self) -> None:
         check_section(self, "mission")

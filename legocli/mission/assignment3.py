@@ -52,7 +52,8 @@ class Assignment3:
         ep = self.ep
         look = ep._look_at(area, target)
         centre = ep.map.areas_xy[area - 1]
-        inside = [s for s in look.seen if in_area(s.xy_world_m, centre, ep.world.area_radius_m)]
+        margin = ep.cfg.mission.area_margin_m
+        inside = [s for s in look.seen if in_area(s.xy_world_m, centre, ep.world.area_radius_m, margin)]
         indexes = [ep.add_report(area, s) for s in inside]
         self.pending[area] = indexes
         self.state = self.state.explored(area, [ep.result.reports[i].estimated_class for i in indexes])

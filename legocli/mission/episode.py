@@ -73,9 +73,9 @@ class Episode:
                 scene.add_baskets(self.map.baskets_xy)
             sx, sy = self.map.start_xy
             robot = scene.add_robot(sx, sy, cfg.base.start_yaw_rad)
-            robot.reset_arm(CARRY_Q_RAD, 0.085)
+            robot.reset_arm(CARRY_Q_RAD, cfg.arm.start_gripper_opening_m)
             # Let the robot come to rest on its wheels before the clock starts.
-            scene.step(round(0.5 / cfg.sim.physics_dt_s))
+            scene.step(round(cfg.mission.start_settle_time_s / cfg.sim.physics_dt_s))
             sensor = PoseSensor(robot, self.rng, cfg.base.pose_noise_xy_m, cfg.base.pose_noise_yaw_rad)
             self.faults = None
             if cfg.faults.enabled:
@@ -191,9 +191,10 @@ class Episode:
         est = self.loop.relocalize(self.cfg.base.arrival_check_time_s)
         again = self._look((est.x_m, est.y_m, est.yaw_rad))
         seen = list(look.seen)
+        match_m = vision.second_look_match_radius_m
         for i in doubtful:
             s = seen[i]
-            near = [t for t in again.seen if math.dist(t.xy_world_m, s.xy_world_m) < 0.03 and t.probabilities]
+            near = [t for t in again.seen if math.dist(t.xy_world_m, s.xy_world_m) < match_m and t.probabilities]
             if not near or not s.probabilities:
                 continue
             t = min(near, key=lambda t: math.dist(t.xy_world_m, s.xy_world_m))
@@ -206,7 +207,8 @@ class Episode:
     def _report_one(self, area: int, look: LookResult) -> int | None:
         """Report the one brick of an area (assignments 1-2); returns the report's index or None."""
         centre = self.map.areas_xy[area - 1]
-        inside = [s for s in look.seen if in_area(s.xy_world_m, centre, self.world.area_radius_m)]
+        margin = self.cfg.mission.area_margin_m
+        inside = [s for s in look.seen if in_area(s.xy_world_m, centre, self.world.area_radius_m, margin)]
         if not inside:
             self.result.failures.append(f"area {area}: no brick detected")
             self.event("failed", f"area {area}: no brick detected", area)
@@ -255,9 +257,11 @@ class Episode:
     def _obstacles(self, exclude_xy: tuple[float, float]) -> list[tuple[float, float, float]]:
         """Circles the base must not turn into: the baskets (and areas) other than the target."""
         basket_r = self.cfg.baskets.outer_radius_m
-        out = [(x, y, basket_r) for x, y in self.map.baskets_xy if math.dist((x, y), exclude_xy) > 0.3]
-        area_r = self.world.area_radius_m + 0.05
-        out += [(x, y, area_r) for x, y in self.map.areas_xy if math.dist((x, y), exclude_xy) > 0.3]
+        m = self.cfg.mission
+        target_r = m.obstacle_target_radius_m
+        out = [(x, y, basket_r) for x, y in self.map.baskets_xy if math.dist((x, y), exclude_xy) > target_r]
+        area_r = self.world.area_radius_m + m.obstacle_area_margin_m
+        out += [(x, y, area_r) for x, y in self.map.areas_xy if math.dist((x, y), exclude_xy) > target_r]
         return out
 
     def _approach(self, xy_world_m: tuple[float, float], distance_m: float) -> None:
@@ -306,9 +310,10 @@ class Episode:
         self.grasp.release()
         self.arm.set_gripper(GRIPPER_MAX_OPENING_M)
         self.event("slipped", f"class {rep.estimated_class} slipped out of the gripper; looking for it", rep.area)
-        self.loop.hold(1.0)  # let it come to rest
+        self.loop.hold(self.cfg.mission.slip_settle_time_s)  # let it come to rest
         x, y, yaw = self._est()
-        fell_xy = (x + 0.5 * math.cos(yaw), y + 0.5 * math.sin(yaw))
+        ahead = self.cfg.mission.slip_fall_ahead_m
+        fell_xy = (x + ahead * math.cos(yaw), y + ahead * math.sin(yaw))
         self.driver.reverse(self.cfg.mission.slip_backup_m)
         est = self.loop.relocalize(self.cfg.base.arrival_check_time_s)
         look = self._look((est.x_m, est.y_m, est.yaw_rad))

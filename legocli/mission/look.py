@@ -145,6 +145,6 @@ def with_probabilities(seen: Seen, probabilities: np.ndarray) -> Seen:
     )
 
 
-def in_area(xy_m: tuple[float, float], centre_xy_m: tuple[float, float], radius_m: float) -> bool:
-    """Whether a detected centre lies in an area (with a margin for a brick's half-length)."""
-    return math.dist(xy_m, centre_xy_m) <= radius_m + 0.07
+def in_area(xy_m: tuple[float, float], centre_xy_m: tuple[float, float], radius_m: float, margin_m: float) -> bool:
+    """Whether a detected centre lies in an area of ``radius_m``, with ``margin_m`` for a brick's half-length."""
+    return math.dist(xy_m, centre_xy_m) <= radius_m + margin_m

@@ -1,8 +1,9 @@
 """Random bricks in the areas: one standing brick per area (assignments 1-2), or 0-3 per area, any
 class, standing, lying or upside down (assignment 3).
 
-In assignment 3 (:func:`sample_assignment3`) each brick's footprint (the ground projection of its bounding box, a rotated rectangle) lies
-entirely inside its area, at least ``min_gap_m`` from every other footprint. Poses:
+In assignment 3 (:func:`sample_assignment3`) each brick's footprint (the ground projection of its
+bounding box, a rotated rectangle) lies entirely inside its area, at least ``min_gap_m`` from
+every other footprint. Poses:
 
 * ``standing``: brick frame = world frame up to yaw (studs up);
 * ``lying``: rotated +/-90 degrees about the brick's long axis y, so it rests on a long side face;
