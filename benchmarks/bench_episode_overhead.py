@@ -54,13 +54,12 @@ def bare_stepping(cfg: Config, world, map_spec, steps: int, commands=None) -> fl
         return time.perf_counter() - t
 
 
-class RecordedEpisode(Episode):
-    """The episode, keeping the wheel command of every control step."""
+class CommandLog:
+    """Keeps the wheel command of every control step of an episode (attached when its rig is ready)."""
 
-    def _assignment1(self):
+    def __call__(self, rig) -> None:
         self.commands = []
-        self.loop.on_step.append(lambda loop: self.commands.append((loop._braked, loop.twist)))
-        super()._assignment1()
+        rig.loop.on_step.append(lambda loop: self.commands.append((loop._braked, loop.twist)))
 
 
 def main() -> None:
@@ -77,11 +76,11 @@ def main() -> None:
     world = generate_world(1, args.seed, map_spec, path.read_text(), cfg)
     walls, bares, replays, rtfs = [], [], [], []
     for _ in range(args.repeats):
-        episode = RecordedEpisode(cfg, map_spec, world, args.seed)
-        result = episode.run()
+        log = CommandLog()
+        result = Episode(cfg, map_spec, world, args.seed, on_ready=log).run()
         walls.append(result.wall_time_s)
         bares.append(bare_stepping(cfg, world, map_spec, result.mission_steps))
-        replays.append(bare_stepping(cfg, world, map_spec, result.mission_steps, episode.commands))
+        replays.append(bare_stepping(cfg, world, map_spec, result.mission_steps, log.commands))
         rtfs.append(result.mission_time_s / result.wall_time_s)
     ratio = [w / b for w, b in zip(walls, bares, strict=True)]
     ratio_replay = [w / b for w, b in zip(walls, replays, strict=True)]

@@ -44,6 +44,15 @@ class _Group(click.Group):
         sys.exit(code if isinstance(code, int) else 0)
 
 
+STRATEGY_HELP = (
+    "Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
+    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
+    "and deliveries once every area is known (shorter routes on average); or your own, FILE.py:NAME or "
+    "package.module:NAME: a callable (graph, state, roles) -> Decision (README, 'Your own strategy')."
+)
+STRATEGY_METAVAR = "greedy|plan|FILE.py:NAME|MODULE:NAME"
+
+
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="legocli")
 def cli() -> None:
@@ -70,12 +79,10 @@ def cli() -> None:
 )
 @click.option(
     "--strategy",
-    type=click.Choice(["greedy", "plan"]),
+    metavar=STRATEGY_METAVAR,
     default="greedy",
     show_default=True,
-    help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
-    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
-    "and deliveries once every area is known (shorter routes on average).",
+    help=STRATEGY_HELP,
 )
 @FAULTS
 @CLASSIFIER
@@ -150,6 +157,7 @@ def run(
     from legocli.mission.outdir import check_writable_folder
     from legocli.mission.outputs import command_line
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
+    from legocli.mission.strategies import with_loaded_strategy
     from legocli.mission.watch import open_watch
 
     watch = None
@@ -162,6 +170,7 @@ def run(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
         )
         cfg, overrides = load_config(base, config_files, sets)
+        cfg = with_loaded_strategy(cfg, "mission.strategy" if "mission.strategy" in overrides else "--strategy")
         run_name = f"{cfg.mission.assignment}-{seed}" if world_path is None else f"{world_path.stem}-{seed}"
         out = out_dir or (Path("outputs") / run_name)
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
@@ -251,7 +260,7 @@ def config_group() -> None:
 
 @config_group.command("show")
 @ASSIGNMENT
-@click.option("--strategy", type=click.Choice(["greedy", "plan"]), default="greedy", show_default=True, help="As run.")
+@click.option("--strategy", metavar=STRATEGY_METAVAR, default="greedy", show_default=True, help="As run.")
 @FAULTS
 @CLASSIFIER
 @WEIGHTS

@@ -20,7 +20,7 @@ ASSIGNMENT_HELP = (
 ASSIGNMENT = click.option(
     "--assignment",
     "-a",
-    type=click.IntRange(1, 3),
+    type=click.IntRange(min=1),  # which numbers have a mission: the config says (mission.assignment)
     default=3,
     show_default=True,
     help=ASSIGNMENT_HELP,
@@ -69,7 +69,7 @@ MAP = click.option(
 RUN_ASSIGNMENT = click.option(
     "--assignment",
     "-a",
-    type=click.IntRange(1, 3),
+    type=click.IntRange(min=1),  # which numbers have a mission: the config says (mission.assignment)
     default=None,
     help=ASSIGNMENT_HELP + " Default: the world's with --world, else 3.",
 )

@@ -65,3 +65,7 @@ class OutputError(LegoError):
 
 class WeightsError(LegoError):
     """Classifier weights are missing, unreadable or not made for this network and crop layout."""
+
+
+class StrategyError(ConfigError):
+    """A route strategy spec (``--strategy``) names nothing that can be loaded as a strategy."""

@@ -81,7 +81,9 @@ def main(argv: list[str]) -> int:
     failed = 0
     folders = run_folders(golden_root)
     for rel in folders:
-        diffs = compare_run(golden_root / rel, new_root / rel) if (new_root / rel).is_dir() else ["missing"]
+        diffs = (
+            compare_run(golden_root / rel, new_root / rel) if (new_root / rel / "OUTPUT.txt").is_file() else ["missing"]
+        )
         print(f"{rel}: {'identical' if not diffs else 'DIFFERENT'}")
         for d in diffs[:10]:
             print(f"    {d}")

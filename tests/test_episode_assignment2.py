@@ -26,10 +26,11 @@ BODY_BOX_CENTRE_Z_M = 0.191
 shoulder sits on by design)."""
 
 
-class WatchedEpisode(Episode):
-    """An episode that checks PyBullet contacts at every control step of the mission."""
+class ContactWatch:
+    """Checks PyBullet contacts at every control step of the mission (attached to the rig when it is ready)."""
 
-    def _assignment2(self):
+    def __call__(self, rig):
+        self.rig, self.scene, self.grasp = rig, rig.scene, rig.grasp
         c = self.scene.client
         # A probe of the base's body box that collides with nothing: distance queries only.
         shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=BODY_BOX_HALF_M, physicsClientId=c)
@@ -39,8 +40,7 @@ class WatchedEpisode(Episode):
         self.touched_by_arm: set[int] = set()
         self.held: set[int] = set()
         self.held_lifted: set[int] = set()
-        self.loop.on_step.append(self._check)
-        super()._assignment2()
+        rig.loop.on_step.append(self._check)
 
     def _check(self, loop):
         scene, robot, c = self.scene, loop.robot, loop.scene.client
@@ -90,16 +90,16 @@ def _quat(T):
 def test_every_brick_ends_in_its_basket_and_nothing_else_is_touched(seed):
     cfg = make_config(2)
     inputs = load_inputs(cfg, seed)
-    episode = WatchedEpisode(cfg, inputs.map_spec, inputs.world, seed)
-    result = episode.run()
+    watch = ContactWatch()
+    result = Episode(cfg, inputs.map_spec, inputs.world, seed, on_ready=watch).run()
     summary = build_summary(result, inputs.world, cfg, inputs.map_path, "test")
     assert result.completed, result.failures
     for b in summary["bricks"]:
         assert b["delivered_basket"] == b["true_class"], b
         assert 0 < b["arm_time_s"] <= 10.0
     assert summary["kpi"]["KPI-2-1_arm_time_median_s"] <= 8.0
-    assert episode.violations == []
+    assert watch.violations == []
     # The arm touched only bricks it then held.
-    assert episode.touched_by_arm <= episode.held
-    assert len(episode.held) == 4
-    assert episode.arm.max_tracking_error_rad < 0.1
+    assert watch.touched_by_arm <= watch.held
+    assert len(watch.held) == 4
+    assert watch.rig.arm.max_tracking_error_rad < 0.1

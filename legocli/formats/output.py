@@ -1,14 +1,15 @@
 """OUTPUT.txt: one line per brick the robot classified and localized, in the original's formats.
 
-Assignments 1 and 2 (5 decimals, no space after ``x:``/``y:``, as the original wrote them)::
+``plain`` (assignments 1 and 2: 5 decimals, no space after ``x:``/``y:``, as the original wrote them)::
 
     LEGO class: 9, name: X2_Y2_Z2, x:-3.00616, y:3.00785
 
-Assignment 3 prefixes the area (3 decimals, a space after the colon)::
+``area`` (assignment 3: the area first, 3 decimals, a space after the colon)::
 
     AREA: 1 - LEGO class: 0, name: X1_Y1_Z2, x: 1.946, y: 1.886
 
-Coordinates are the estimated brick position in the world frame, metres.
+Coordinates are the estimated brick position in the world frame, metres. Which format a run
+writes is its mission's choice (``Mission.output_format``).
 """
 
 from __future__ import annotations
@@ -43,6 +44,9 @@ class OutputRecord(NamedTuple):
     y_m: float
 
 
+LINE_FORMATS = ("plain", "area")
+"""The two line formats of the original."""
+
 _NUM = r"[+-]?[0-9]+(?:\.[0-9]+)?"
 _PLAIN_RE = re.compile(rf"LEGO class: ([0-9]+), name: (\S+), x: ?({_NUM}), y: ?({_NUM})")
 _AREA_RE = re.compile(rf"AREA: ([0-9]+) - LEGO class: ([0-9]+), name: (\S+), x: ?({_NUM}), y: ?({_NUM})")
@@ -59,42 +63,46 @@ def _fixed(value_m: float, decimals: int) -> str:
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
 
-def format_line(record: Iterable, assignment: int) -> str:
+def format_line(record: Iterable, line_format: str) -> str:
     """One OUTPUT.txt line (without line end) for ``(area, brick_class, x_m, y_m)``.
 
+    Args:
+        record: ``(area, brick_class, x_m, y_m)``; the area is written by the ``area`` format only.
+        line_format: one of :data:`LINE_FORMATS`.
+
     Raises:
-        ValueError: for an assignment other than 1-3, a class outside 0-10, an area outside 1-4
-            (assignment 3) or a coordinate that is not finite.
+        ValueError: for an unknown format, a class outside 0-10, an area outside 1-4 (``area``
+            format) or a coordinate that is not finite.
     """
     area, brick_class, x_m, y_m = record
-    if assignment not in (1, 2, 3):
-        raise ValueError(f"assignment must be 1, 2 or 3, got {assignment!r}")
+    if line_format not in LINE_FORMATS:
+        raise ValueError(f"line format must be one of {', '.join(LINE_FORMATS)}, got {line_format!r}")
     if not (_is_int(brick_class) and 0 <= brick_class < NUM_CLASSES):
         raise ValueError(f"brick class must be 0-{NUM_CLASSES - 1}, got {brick_class!r}")
     brick_class = int(brick_class)
     if not (math.isfinite(x_m) and math.isfinite(y_m)):
         raise ValueError(f"coordinates must be finite, got x={x_m!r}, y={y_m!r}")
     name = brick(brick_class).name
-    if assignment in (1, 2):
+    if line_format == "plain":
         return f"LEGO class: {brick_class}, name: {name}, x:{_fixed(x_m, 5)}, y:{_fixed(y_m, 5)}"
     if not (_is_int(area) and 1 <= area <= NUM_AREAS):
-        raise ValueError(f"area must be 1-{NUM_AREAS} for assignment 3, got {area!r}")
+        raise ValueError(f"area must be 1-{NUM_AREAS} in the area format, got {area!r}")
     x_text, y_text = _fixed(x_m, 3), _fixed(y_m, 3)
     return f"AREA: {int(area)} - LEGO class: {brick_class}, name: {name}, x: {x_text}, y: {y_text}"
 
 
-def format_output(records: Iterable, assignment: int) -> str:
+def format_output(records: Iterable, line_format: str) -> str:
     """The OUTPUT.txt text: one line per ``(area, brick_class, x_m, y_m)`` record, each ending in LF.
 
     Raises:
         ValueError: see :func:`format_line`.
     """
-    return "".join(format_line(r, assignment) + "\n" for r in records)
+    return "".join(format_line(r, line_format) + "\n" for r in records)
 
 
-def write_output(path: str | Path, records: Iterable, assignment: int) -> None:
+def write_output(path: str | Path, records: Iterable, line_format: str) -> None:
     """Write :func:`format_output` to ``path`` atomically."""
-    write_text_atomic(path, format_output(records, assignment))
+    write_text_atomic(path, format_output(records, line_format))
 
 
 def _parse_line(line: str, number: int, path: str) -> tuple[bool, OutputRecord]:

@@ -12,8 +12,8 @@ from legocli.config import Config
 from legocli.formats.atomic import write_json_atomic, write_text_atomic
 from legocli.formats.output import format_output
 from legocli.formats.world import WorldSpec, save_world
+from legocli.mission.missions import get_mission
 from legocli.mission.results import EpisodeResult
-from legocli.mission.scoring import oracle_route_length, score
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
 """Fields of summary.json that depend on the machine, not on the seed and config."""
@@ -34,8 +34,9 @@ def build_summary(
         overrides: ``{key: value}`` the config files and ``--set`` gave (``config`` holds the result).
         cell: a sweep cell's ``{"index", "overrides"}``; recorded (as ``cell``) only when given.
     """
-    map_spec = world.map_spec()
-    scored = score(result, world, map_spec.baskets_xy, cfg.baskets)
+    mission = get_mission(result.assignment)
+    scored = mission.score(result, world, cfg)
+    own = mission.summary_fields(result, world, cfg)
     summary = {
         "legocli_version": __version__,
         "command": command,
@@ -44,7 +45,7 @@ def build_summary(
         "map": map_path,
         "config": cfg.to_dict(),
         "overrides": dict(overrides or {}),
-        "strategy": cfg.mission.strategy if result.assignment == 3 else None,
+        "strategy": own["strategy"],
         "completed": result.completed,
         "success": scored["success"],
         "failures": list(result.failures),
@@ -54,7 +55,7 @@ def build_summary(
         "setup_wall_time_s": result.setup_wall_time_s,
         "real_time_factor": result.mission_time_s / result.wall_time_s if result.wall_time_s > 0 else 0.0,
         "route_length_m": result.route_length_m,
-        "oracle_route_length_m": oracle_route_length(world) if result.assignment == 3 else None,
+        "oracle_route_length_m": own["oracle_route_length_m"],
         "bricks_in_world": len(world.bricks),
         "bricks_reported": len(result.reports),
         "bricks": scored["bricks"],
@@ -72,7 +73,7 @@ def write_run(out_dir: Path, result: EpisodeResult, world: WorldSpec, summary: d
     """Write OUTPUT.txt, world.json and summary.json into ``out_dir`` (created if needed)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     records = [(r.area, r.estimated_class, r.estimated_xy_m[0], r.estimated_xy_m[1]) for r in result.reports]
-    write_text_atomic(out_dir / "OUTPUT.txt", format_output(records, result.assignment))
+    write_text_atomic(out_dir / "OUTPUT.txt", format_output(records, get_mission(result.assignment).output_format))
     save_world(out_dir / "world.json", world)
     write_json_atomic(out_dir / "summary.json", summary)
 

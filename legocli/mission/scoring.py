@@ -88,10 +88,12 @@ def match_reports(result: EpisodeResult, world: WorldSpec) -> list[tuple[int | N
 def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=None) -> dict:
     """Per-brick and per-stop scores plus the KPI figures, JSON-ready (no wall-clock fields).
 
-    With baskets (assignments 2 and 3), each brick also gets ``delivered_basket``: the class of the
-    basket it rests in at the end, from ground truth, or None.
+    With baskets (``basket_cfg`` given: missions that store bricks), each brick also gets
+    ``delivered_basket`` (the class of the basket it rests in at the end, from ground truth, or
+    None), ``arm_time_s`` and ``outcome``, and success is every brick in its right basket; without,
+    success is every brick classified and localized within 10 mm.
     """
-    with_baskets = result.assignment >= 2 and basket_cfg is not None
+    with_baskets = basket_cfg is not None
     bricks = []
     for ri, bi in match_reports(result, world):
         row: dict = {"area": None, "true_class": None, "estimated_class": None}
@@ -158,8 +160,6 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
             b["correct_class"] and b["localization_error_m"] is not None and b["localization_error_m"] <= 0.010
             for b in truth
         )
-    if result.assignment == 3:
-        kpi["KPI-3-1_mission_time_s"] = result.mission_time_s
     return {"bricks": bricks, "stops": stops, "kpi": kpi, "success": success}
 
 

@@ -12,7 +12,7 @@ from legocli.config import Config
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import BrickPlacement, WorldSpec
 from legocli.geometry.transforms import quat_to_matrix
-from legocli.mission.sampling import sample_assignment1, sample_assignment3
+from legocli.mission.missions import get_mission
 from legocli.mission.seeds import WORLD_STREAM, child_rng
 
 
@@ -59,20 +59,16 @@ def _normalised(q) -> tuple[float, float, float, float]:
 
 
 def generate_world(assignment: int, seed: int, map_spec: MapSpec, map_text: str, cfg: Config) -> WorldSpec:
-    """The settled world of an assignment for a seed.
+    """The settled world of an assignment for a seed (its mission samples the bricks).
 
     Args:
-        assignment: 1, 2 or 3.
+        assignment: the assignment's number.
         seed: the run's seed (the world stream of it is used).
         map_spec: the parsed map (areas give where bricks go).
         map_text: the map file's text, recorded in the world so it can be rebuilt anywhere.
         cfg: configuration (area radius, drop height, physics settings for settling).
     """
-    rng = child_rng(seed, WORLD_STREAM)
-    if assignment in (1, 2):
-        bricks = sample_assignment1(map_spec, cfg, rng)
-    else:
-        bricks = sample_assignment3(map_spec, cfg.world.area_radius_m, rng)
+    bricks = get_mission(assignment).sample_bricks(map_spec, cfg, child_rng(seed, WORLD_STREAM))
     return WorldSpec(
         assignment=assignment,
         seed=seed,

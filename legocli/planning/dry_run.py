@@ -7,12 +7,12 @@ compare strategies with the oracle quickly, and to test that a strategy always t
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from legocli.errors import PlanningError
 from legocli.planning.graph import Graph
-from legocli.planning.strategy import NodeRoles, StrategyState, decide
+from legocli.planning.strategy import Decision, NodeRoles, StrategyState, check_decision, decide
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ class DryRun:
 
 
 def dry_run(
-    strategy: str,
+    strategy: str | Callable[[Graph, StrategyState, NodeRoles], Decision],
     graph: Graph,
     bricks_by_area: Mapping[int, Sequence[int]],
     roles: NodeRoles | None = None,
@@ -48,7 +48,8 @@ def dry_run(
     """Run a strategy to the end on a known world.
 
     Args:
-        strategy: a name of :data:`~legocli.planning.strategy.STRATEGIES`.
+        strategy: a name of :data:`~legocli.planning.strategy.STRATEGIES`, or a strategy callable
+            ``(graph, state, roles) -> Decision``; every decision is checked as the mission checks it.
         graph: the map graph.
         bricks_by_area: the true classes in each area (1-based numbers); missing areas are empty.
         roles: node layout; the report's when None.
@@ -58,7 +59,7 @@ def dry_run(
 
     Raises:
         PlanningError: when the strategy does not finish within ``max_decisions`` decisions, or
-            asks for something impossible (picking a brick that is not there).
+            asks for something impossible (see :func:`~legocli.planning.strategy.check_decision`).
     """
     roles = roles or NodeRoles.report_layout()
     state = initial_state or StrategyState(node=roles.start_node)
@@ -68,7 +69,8 @@ def dry_run(
     explored: list[int] = []
     carried_from: int | None = None
     for _ in range(max_decisions):
-        decision = decide(strategy, graph, state, roles)
+        decision = decide(strategy, graph, state, roles) if isinstance(strategy, str) else strategy(graph, state, roles)
+        check_decision(graph, roles, state, decision)
         decisions.append(decision)
         if decision.action == "done":
             return DryRun(cost, tuple(decisions), tuple(delivered), tuple(explored))

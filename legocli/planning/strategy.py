@@ -23,194 +23,63 @@ node paths, divided by 100, in metres. They do not depend on the robot's pose or
 circles, so strategies and the oracle are compared on one additive measure; the driven polyline
 (:attr:`legocli.planning.route.RoutePlan.length_m`) is shorter by the stop radii and longer by
 detours, and is what the odometry of a run reports.
+
+A strategy is any callable ``(graph, state, roles) -> Decision``; the contract (:class:`StrategyState`,
+:class:`NodeRoles`, :class:`Decision`, :func:`make_decision`, :func:`check_decision`) is defined in
+:mod:`legocli.planning.decisions` and importable from here. Users' strategies plug in with
+``--strategy FILE.py:NAME`` or ``package.module:NAME`` (:mod:`legocli.mission.strategies`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
 
 from legocli.errors import PlanningError
+from legocli.planning.decisions import (
+    ACTIONS,
+    Decision,
+    NodeRoles,
+    StrategyState,
+    check_decision,
+    check_state,
+    make_decision,
+)
 from legocli.planning.explore_search import UNIFORM_0_TO_3, explore_search
-from legocli.planning.graph import Graph, dijkstra, path_weight, shortest_path
+from legocli.planning.graph import Graph, dijkstra
 from legocli.planning.order_search import UNREACHABLE, search_order
 
+__all__ = [
+    "ACTIONS",
+    "MAX_PLAN_BRICKS",
+    "STRATEGIES",
+    "Decision",
+    "NodeRoles",
+    "StrategyState",
+    "check_decision",
+    "decide",
+    "distance_matrix",
+    "explore_all_bound_cost",
+    "greedy_decision",
+    "make_decision",
+    "oracle_route_cost",
+    "oracle_route_length_m",
+    "plan_decision",
+]
+
 STRATEGIES = ("greedy", "plan")
-"""Names accepted by :func:`decide` (the CLI's ``--strategy``)."""
-ACTIONS = ("explore", "pick", "deliver", "done")
-"""What a :class:`Decision` asks for at its target."""
+"""Names accepted by :func:`decide` (the built-in strategies of ``--strategy``)."""
 MAX_PLAN_BRICKS = 12
 """Most known bricks the exact search accepts (4 areas with at most 3 each)."""
-
-
-@dataclass(frozen=True)
-class NodeRoles:
-    """Which graph node is the start, each area and each basket.
-
-    Attributes:
-        start_node: node of the start position.
-        area_nodes: node of area ``k`` (1-based) at index ``k - 1``.
-        basket_nodes: node of the basket of class ``c`` at index ``c``.
-    """
-
-    start_node: int
-    area_nodes: tuple[int, ...]
-    basket_nodes: tuple[int, ...]
-
-    @classmethod
-    def report_layout(cls, num_areas: int = 4, num_classes: int = 11) -> NodeRoles:
-        """The map.txt layout: start 0, areas 1..num_areas, then one basket per class."""
-        return cls(0, tuple(range(1, num_areas + 1)), tuple(range(num_areas + 1, num_areas + 1 + num_classes)))
-
-    @property
-    def areas(self) -> tuple[int, ...]:
-        """Area numbers, 1-based."""
-        return tuple(range(1, len(self.area_nodes) + 1))
-
-    def area_node(self, area: int) -> int:
-        """Node of area ``area`` (1-based)."""
-        if not 1 <= area <= len(self.area_nodes):
-            raise PlanningError(f"area must be 1-{len(self.area_nodes)}, got {area}")
-        return self.area_nodes[area - 1]
-
-    def area_of_node(self, node: int) -> int | None:
-        """Area number of a node, or None when the node is not an area."""
-        return self.area_nodes.index(node) + 1 if node in self.area_nodes else None
-
-    def basket_node(self, brick_class: int) -> int:
-        """Node of the basket of class ``brick_class``."""
-        if not 0 <= brick_class < len(self.basket_nodes):
-            raise PlanningError(f"brick class must be 0-{len(self.basket_nodes) - 1}, got {brick_class!r}")
-        return self.basket_nodes[brick_class]
-
-
-@dataclass(frozen=True)
-class StrategyState:
-    """What the robot knows when it decides.
-
-    Attributes:
-        node: graph node the robot is at (the last node it stopped at).
-        visited: areas (1-based numbers) explored so far.
-        remaining: for each visited area, the classes of the bricks seen there and not yet picked;
-            a visited area missing from the mapping has none left.
-        carried_class: class of the brick in the gripper, or None.
-    """
-
-    node: int
-    visited: frozenset[int] = frozenset()
-    remaining: Mapping[int, tuple[int, ...]] = field(default_factory=dict)
-    carried_class: int | None = None
-
-    def count(self, area: int) -> int | None:
-        """Bricks known to be left in an area, or None when it has not been explored."""
-        if area not in self.visited:
-            return None
-        return len(self.remaining.get(area, ()))
-
-    def moved_to(self, node: int) -> StrategyState:
-        """The state after the robot stopped at ``node``."""
-        return dataclasses.replace(self, node=node)
-
-    def explored(self, area: int, classes: Sequence[int]) -> StrategyState:
-        """The state after exploring ``area`` and seeing bricks of ``classes`` there."""
-        remaining = dict(self.remaining)
-        remaining[area] = tuple(sorted(int(c) for c in classes))
-        return dataclasses.replace(self, visited=self.visited | {area}, remaining=remaining)
-
-    def picked(self, area: int, brick_class: int) -> StrategyState:
-        """The state after picking a brick of ``brick_class`` in ``area``.
-
-        Raises:
-            PlanningError: when the gripper is not empty or no such brick is known there.
-        """
-        if self.carried_class is not None:
-            raise PlanningError(f"cannot pick: already carrying a brick of class {self.carried_class}")
-        left = list(self.remaining.get(area, ()))
-        if brick_class not in left:
-            raise PlanningError(f"no brick of class {brick_class} is known in area {area}")
-        left.remove(brick_class)
-        remaining = dict(self.remaining)
-        remaining[area] = tuple(left)
-        return dataclasses.replace(self, remaining=remaining, carried_class=int(brick_class))
-
-    def delivered(self) -> StrategyState:
-        """The state after dropping the carried brick in its basket."""
-        return dataclasses.replace(self, carried_class=None)
-
-    def gave_up(self, area: int, brick_class: int) -> StrategyState:
-        """The state after giving up on a brick (e.g. a failed grasp): it is no longer counted."""
-        left = list(self.remaining.get(area, ()))
-        if brick_class in left:
-            left.remove(brick_class)
-        remaining = dict(self.remaining)
-        remaining[area] = tuple(left)
-        return dataclasses.replace(self, remaining=remaining)
-
-
-@dataclass(frozen=True)
-class Decision:
-    """Where to go next and what to do there.
-
-    Attributes:
-        action: one of :data:`ACTIONS`. ``explore``: look at the target area; ``pick``: pick a brick
-            of ``brick_class`` at the target area; ``deliver``: drop the carried brick at the target
-            basket; ``done``: nothing left to do (target is the current node, path has one node).
-        target: the node to go to.
-        path: graph nodes from the current node to the target, both included.
-        explore: unvisited areas (numbers) on the path, in path order, to explore when passing them
-            (the target too when the action is ``explore``).
-        area: area number of the target, or None when it is not an area.
-        brick_class: the class to pick (``pick``) or the one carried (``deliver``), else None.
-        path_cost: graph cost of ``path`` (sum of weights; metres = cost / 100).
-    """
-
-    action: str
-    target: int
-    path: tuple[int, ...]
-    explore: tuple[int, ...]
-    area: int | None
-    brick_class: int | None
-    path_cost: int
 
 
 class HasGraph(Protocol):
     """Anything with a route graph, e.g. :class:`legocli.formats.mapfile.MapSpec`."""
 
     def graph(self) -> Graph: ...
-
-
-def _check_state(state: StrategyState, graph: Graph, roles: NodeRoles) -> None:
-    if not 0 <= state.node < graph.num_nodes:
-        raise PlanningError(f"node {state.node!r} is not in the graph")
-    for area in set(state.visited) | set(state.remaining):
-        roles.area_node(area)
-    for area, classes in state.remaining.items():
-        for c in classes:
-            roles.basket_node(c)
-        if classes and area not in state.visited:
-            raise PlanningError(f"bricks are listed for area {area}, which has not been explored")
-    if state.carried_class is not None:
-        # An unknown class must never point to a basket that does not exist (the original's bug).
-        roles.basket_node(state.carried_class)
-
-
-def _decision(graph: Graph, roles: NodeRoles, state: StrategyState, action: str, target: int, cls: int | None):
-    path = tuple(shortest_path(graph, state.node, target))
-    explore = []
-    for node in path:
-        area = roles.area_of_node(node)
-        if area is not None and area not in state.visited and area not in explore:
-            explore.append(area)
-    return Decision(action, target, path, tuple(explore), roles.area_of_node(target), cls, path_weight(graph, path))
-
-
-def _done(state: StrategyState, roles: NodeRoles) -> Decision:
-    return Decision("done", state.node, (state.node,), (), roles.area_of_node(state.node), None, 0)
 
 
 def greedy_decision(graph: Graph, state: StrategyState, roles: NodeRoles | None = None) -> Decision:
@@ -226,23 +95,25 @@ def greedy_decision(graph: Graph, state: StrategyState, roles: NodeRoles | None 
         PlanningError: for an inconsistent state or an unreachable basket.
     """
     roles = roles or NodeRoles.report_layout()
-    _check_state(state, graph, roles)
+    check_state(state, graph, roles)
     if state.carried_class is not None:
-        return _decision(graph, roles, state, "deliver", roles.basket_node(state.carried_class), state.carried_class)
+        return make_decision(
+            graph, roles, state, "deliver", roles.basket_node(state.carried_class), state.carried_class
+        )
     dist, _ = dijkstra(graph, state.node)
     candidates = [
         a for a in roles.areas if roles.area_node(a) in dist and (state.count(a) is None or state.count(a) > 0)
     ]
     if not candidates:
-        return _done(state, roles)
+        return make_decision(graph, roles, state, "done", state.node)
     area = min(candidates, key=lambda a: (dist[roles.area_node(a)], a))
     node = roles.area_node(area)
     if state.count(area) is None:
-        return _decision(graph, roles, state, "explore", node, None)
+        return make_decision(graph, roles, state, "explore", node, None)
     from_area, _ = dijkstra(graph, node)
     classes = sorted(set(state.remaining[area]))
     cls = min(classes, key=lambda c: (from_area.get(roles.basket_node(c), UNREACHABLE), c))
-    return _decision(graph, roles, state, "pick", node, cls)
+    return make_decision(graph, roles, state, "pick", node, cls)
 
 
 @lru_cache(maxsize=32)
@@ -283,7 +154,7 @@ def plan_decision(
         PlanningError: for an inconsistent state or more than :data:`MAX_PLAN_BRICKS` known bricks.
     """
     roles = roles or NodeRoles.report_layout()
-    _check_state(state, graph, roles)
+    check_state(state, graph, roles)
     d = distance_matrix(graph)
     known = [(a, c) for a in sorted(state.remaining) for c in state.remaining[a]]
     if len(known) > MAX_PLAN_BRICKS:
@@ -297,15 +168,15 @@ def plan_decision(
     else:
         first = search_order(d, state.node, bricks, carried_basket=carried).first
     if first is None:
-        return _done(state, roles)
+        return make_decision(graph, roles, state, "done", state.node)
     if first.kind == "deliver":
-        return _decision(graph, roles, state, "deliver", carried, state.carried_class)
+        return make_decision(graph, roles, state, "deliver", carried, state.carried_class)
     if first.kind == "visit":
-        return _decision(graph, roles, state, "explore", first.area_node, None)
+        return make_decision(graph, roles, state, "explore", first.area_node, None)
     if first.kind != "brick":  # "unknown" steps only ever follow an exploration inside the search
         raise PlanningError(f"the search returned a first step of kind {first.kind!r}")
     area, cls = known[first.brick]
-    return _decision(graph, roles, state, "pick", roles.area_node(area), cls)
+    return make_decision(graph, roles, state, "pick", roles.area_node(area), cls)
 
 
 def decide(strategy: str, graph: Graph, state: StrategyState, roles: NodeRoles | None = None) -> Decision:

@@ -147,7 +147,7 @@ class _Progress:
 @click.option(
     "--assignment",
     "-a",
-    type=click.IntRange(1, 3),
+    type=click.IntRange(min=1),  # which numbers have a mission: the config says (mission.assignment)
     default=3,
     show_default=True,
     help="Assignment to run (as `legocli run`).",
@@ -166,9 +166,10 @@ class _Progress:
 )
 @click.option(
     "--strategy",
-    type=click.Choice(["greedy", "plan"]),
+    metavar="greedy|plan|FILE.py:NAME|MODULE:NAME",
     default=None,
-    help="Mission strategy of every episode (assignments that have several).",
+    help="Route strategy of every episode (as `legocli run --strategy`); a user's file is loaded by every "
+    "worker, so with dask or ray on other machines it must be at the same path there.",
 )
 @click.option(
     "--faults",
@@ -283,6 +284,7 @@ def _sweep(
     )
     from legocli.mission.outdir import RunIdentity, check_previous_sweep, check_writable_folder
     from legocli.mission.runner import default_map
+    from legocli.mission.strategies import load_strategy, with_loaded_strategy
     from legocli.resources import find_map, shipped_map_name
     from legocli.sweep.core import SweepSpec, run_sweep, seeds_range, sweep_document
     from legocli.sweep.executors import make_executor
@@ -295,8 +297,12 @@ def _sweep(
     if not math.isfinite(timeout_s):
         raise LegoError(f"--episode-timeout: expected a finite number of seconds, got {timeout_s}")
     cfg, overrides = load_config(_config(assignment, strategy, faults), config_files, sets)
+    # The strategy is loaded here once (a bad one is one line, exit 2); every worker loads it again.
+    cfg = with_loaded_strategy(cfg, "mission.strategy" if "mission.strategy" in overrides else "--strategy")
     grid = tuple(parse_grid(text) for text in grids)
     cells = make_cells(cfg.to_dict(), grid) if grid else ()  # every cell's config is checked here
+    for cell in cells:
+        load_strategy(cell.config["mission"]["strategy"], "--grid mission.strategy")
     map_file = find_map(map_path) if map_path is not None else default_map(assignment)
     load_map(map_file)  # a bad map fails here, once, not in every worker
     out_dir = out_dir or default_out_dir(assignment, start_seed, count)
@@ -316,7 +322,7 @@ def _sweep(
         out_dir=out_dir,
         map_label=map_label,
         map_path=map_abs,
-        strategy=strategy,
+        strategy=cfg.mission.strategy if strategy is not None else None,
         timeout_s=timeout_s,
         resume=resume,
         overrides=overrides,

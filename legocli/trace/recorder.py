@@ -115,6 +115,7 @@ class Recorder:
             "map_path": map_path,
             "config": cfg.to_json(),
             "overrides": dict(overrides or {}),
+            "strategy": cfg.mission.strategy,
         }
         if cell is not None:
             metadata["cell"] = dict(cell)
