@@ -103,3 +103,25 @@ def test_only_the_missions_ask_which_assignment_a_run_is():
                 if any(_is_assignment(x) for x in sides) and any(_is_literal(x) for x in sides):
                     offenders.append(f"{path.relative_to(PACKAGE)}:{node.lineno}")
     assert offenders == []
+
+
+def test_a_world_of_an_assignment_with_no_mission_is_one_line_exit_2(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from legocli.cli import cli
+    from legocli.config import MAPS_DIR
+    from legocli.formats.world import WorldSpec, save_world
+
+    text = (MAPS_DIR / "assignment3.txt").read_text()
+    world = tmp_path / "w.json"
+    save_world(world, WorldSpec(3, 0, "maps/assignment3.txt", text, 0.15, True, ()))
+    data = json.loads(world.read_text())
+    data["assignment"] = 7
+    world.write_text(json.dumps(data))
+    result = CliRunner().invoke(cli, ["run", "--world", str(world), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    assert result.output.strip().splitlines() == [
+        f"legocli: error: {world}: world is for assignment 7, which has no mission (1, 2, 3)"
+    ]

@@ -89,7 +89,7 @@ _CASES = {
     "format": (lambda d: d.update(format="world"), "format: expected 'legocli-world'"),
     "version": (lambda d: d.update(version=2), "version: expected version 1"),
     "version_type": (lambda d: d.update(version="1"), "version: expected an integer, got a string"),
-    "assignment_range": (lambda d: d.update(assignment=4), "assignment: expected an integer 1-3, got 4"),
+    "assignment_range": (lambda d: d.update(assignment=0), "assignment: expected an integer >= 1, got 0"),
     "assignment_bool": (
         lambda d: d.update(assignment=True),
         "assignment: expected an integer, got a boolean",

@@ -87,7 +87,7 @@ class WorldSpec:
     """A whole world.
 
     Attributes:
-        assignment: 1, 2 or 3.
+        assignment: the assignment's number (a mission of :mod:`legocli.mission.missions` runs it).
         seed: the seed it was generated from, or None for a hand-made world.
         map_path: path of the map file, as given when the world was made (informative).
         map_text: the map file's content; the authority, so the world can be rebuilt anywhere.
@@ -241,7 +241,7 @@ def world_from_dict(data: Any, path: str | Path = "<world>") -> WorldSpec:
     version = _int(data["version"], "version", path, 0)
     if version != FORMAT_VERSION:
         raise _fail(path, "version", f"expected version {FORMAT_VERSION}, got {version}")
-    assignment = _int(data["assignment"], "assignment", path, 1, 3)
+    assignment = _int(data["assignment"], "assignment", path, 1)  # a mission of that number: the runner checks
     seed = None if data["seed"] is None else _int(data["seed"], "seed", path, 0)
     map_path = _string(data["map"], "map", path)
     map_text = _string(data["map_text"], "map_text", path)

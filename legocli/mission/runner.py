@@ -18,6 +18,7 @@ from legocli.errors import LegoError, MapFormatError
 from legocli.formats.mapfile import MapSpec, load_map, parse_map
 from legocli.formats.textfile import read_text
 from legocli.formats.world import WorldSpec, check_world, load_world
+from legocli.mission.missions import MISSIONS
 from legocli.resources import find_map, find_world, map_label, shipped_maps
 
 
@@ -78,6 +79,9 @@ def load_inputs(cfg: Config, seed: int, map_path: Path | None = None, world_path
     if world_path is not None:
         world_file = find_world(world_path)
         world = load_world(world_file)
+        if world.assignment not in MISSIONS:
+            known = ", ".join(map(str, sorted(MISSIONS)))
+            raise LegoError(f"{world_file}: world is for assignment {world.assignment}, which has no mission ({known})")
         if world.assignment != assignment:
             raise LegoError(f"{world_file}: world is for assignment {world.assignment}, but the run is {assignment}")
         if map_path is not None:

@@ -366,7 +366,7 @@ def kpi() -> Schema:
         "KPIs of a legocli run (simulated time only, no wall clock)",
         {
             "timestamp": _time("Simulated time of the end of the run"),
-            "assignment": {"type": "integer", "minimum": 1, "maximum": 3},
+            "assignment": {"type": "integer", "minimum": 1},
             "seed": {"type": "integer", "minimum": 0},
             "completed": {"type": "boolean"},
             "mission_time_s": {"type": "number", "minimum": 0},
