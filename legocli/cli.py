@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from legocli import __version__
-from legocli.cli_config import config_options
+from legocli.cli_config import config_options, strategy_option
 from legocli.cli_options import ASSIGNMENT, CLASSIFIER, FAULTS, MAP, RUN_ASSIGNMENT, SEED, WEIGHTS, WORLD
 from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
 from legocli.errors import LegoError
@@ -44,15 +44,6 @@ class _Group(click.Group):
         sys.exit(code if isinstance(code, int) else 0)
 
 
-STRATEGY_HELP = (
-    "Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
-    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
-    "and deliveries once every area is known (shorter routes on average); or your own, FILE.py:NAME or "
-    "package.module:NAME: a callable (graph, state, roles) -> Decision (README, 'Your own strategy')."
-)
-STRATEGY_METAVAR = "greedy|plan|FILE.py:NAME|MODULE:NAME"
-
-
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="legocli")
 def cli() -> None:
@@ -77,13 +68,7 @@ def cli() -> None:
     help="Output folder. Default: outputs/<assignment>-<seed>/ in the current folder "
     "(outputs/<world>-<seed>/ with --world).",
 )
-@click.option(
-    "--strategy",
-    metavar=STRATEGY_METAVAR,
-    default="greedy",
-    show_default=True,
-    help=STRATEGY_HELP,
-)
+@strategy_option()
 @FAULTS
 @CLASSIFIER
 @WEIGHTS
@@ -170,7 +155,7 @@ def run(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
         )
         cfg, overrides = load_config(base, config_files, sets)
-        cfg = with_loaded_strategy(cfg, "mission.strategy" if "mission.strategy" in overrides else "--strategy")
+        cfg = with_loaded_strategy(cfg, overrides)
         run_name = f"{cfg.mission.assignment}-{seed}" if world_path is None else f"{world_path.stem}-{seed}"
         out = out_dir or (Path("outputs") / run_name)
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
@@ -260,7 +245,7 @@ def config_group() -> None:
 
 @config_group.command("show")
 @ASSIGNMENT
-@click.option("--strategy", metavar=STRATEGY_METAVAR, default="greedy", show_default=True, help="As run.")
+@strategy_option("As run.")
 @FAULTS
 @CLASSIFIER
 @WEIGHTS

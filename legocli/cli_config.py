@@ -1,4 +1,5 @@
-"""The ``--config FILE.toml`` and ``--set KEY=VALUE`` options every simulating command shares.
+"""The ``--config FILE.toml`` and ``--set KEY=VALUE`` options every simulating command shares, and
+``--strategy``.
 
 Only click is imported here; the config layer (:mod:`legocli.config.overrides`) parses and checks
 the values when the command runs. The flags of a command give the starting config, then the files
@@ -32,3 +33,17 @@ def config_options(fn):
         metavar="FILE.toml",
         help=CONFIG_HELP,
     )(fn)
+
+
+STRATEGY_METAVAR = "greedy|plan|FILE.py:NAME|MODULE:NAME"
+STRATEGY_HELP = (
+    "Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
+    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
+    "and deliveries once every area is known (shorter routes on average); or your own, FILE.py:NAME or "
+    "package.module:NAME: a callable (graph, state, roles) -> Decision (README, 'Your own strategy')."
+)
+
+
+def strategy_option(help_text: str = STRATEGY_HELP):
+    """``--strategy`` (``strategy``, default ``greedy``); the mission loads what it names when the command runs."""
+    return click.option("--strategy", metavar=STRATEGY_METAVAR, default="greedy", show_default=True, help=help_text)

@@ -20,8 +20,9 @@ import hashlib
 import importlib
 import importlib.util
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import MappingProxyType
 
 from legocli.config import Config
 from legocli.errors import StrategyError
@@ -61,12 +62,18 @@ def resolve_spec(spec: str, label: str = "--strategy") -> str:
     return spec
 
 
-def with_loaded_strategy(cfg: Config, label: str = "--strategy") -> Config:
+def with_loaded_strategy(cfg: Config, overrides: Mapping[str, object] = MappingProxyType({})) -> Config:
     """``cfg`` with its ``mission.strategy`` as :func:`resolve_spec` makes it, after checking it loads.
 
+    Args:
+        cfg: a command's config.
+        overrides: what its ``--config`` files and ``--set`` changed: a strategy from there is
+            named ``mission.strategy`` in an error, one from the flag ``--strategy``.
+
     Raises:
-        StrategyError: when it does not load; ``label`` names where it came from in the message.
+        StrategyError: when it does not load.
     """
+    label = "mission.strategy" if "mission.strategy" in overrides else "--strategy"
     spec = resolve_spec(cfg.mission.strategy, label)
     if spec == cfg.mission.strategy:
         return cfg

@@ -298,7 +298,7 @@ def _sweep(
         raise LegoError(f"--episode-timeout: expected a finite number of seconds, got {timeout_s}")
     cfg, overrides = load_config(_config(assignment, strategy, faults), config_files, sets)
     # The strategy is loaded here once (a bad one is one line, exit 2); every worker loads it again.
-    cfg = with_loaded_strategy(cfg, "mission.strategy" if "mission.strategy" in overrides else "--strategy")
+    cfg = with_loaded_strategy(cfg, overrides)
     grid = tuple(parse_grid(text) for text in grids)
     cells = make_cells(cfg.to_dict(), grid) if grid else ()  # every cell's config is checked here
     for cell in cells:
