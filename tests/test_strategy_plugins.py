@@ -105,13 +105,29 @@ def test_bad_specs_are_one_clear_error(tmp_path, spec, fragment):
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("command", ["run", "sweep"])
-def test_a_bad_strategy_flag_is_exit_2_and_one_line(tmp_path, command):
+@pytest.mark.parametrize(
+    ("command", "flag", "named"),
+    [
+        ("run", "--strategy", "--strategy"),
+        ("sweep", "--strategy", "--strategy"),
+        ("run", "--set", "mission.strategy"),
+        ("sweep", "--grid", "--grid mission.strategy"),
+    ],
+)
+def test_a_bad_strategy_is_exit_2_and_one_line(tmp_path, command, flag, named):
     out = tmp_path / "out"
-    result = CliRunner().invoke(cli, [command, "--strategy", f"{tmp_path}/nope.py:f", "--out", str(out)])
+    spec = f"{tmp_path}/nope.py:f"
+    value = (
+        spec
+        if flag == "--strategy"
+        else f"mission.strategy={spec}"
+        if flag == "--set"
+        else f"mission.strategy=greedy,{spec}"
+    )
+    result = CliRunner().invoke(cli, [command, flag, value, "--out", str(out)])
     assert result.exit_code == 2, result.output
     line = _one_line(result)
-    assert "--strategy" in line and "no such file" in line
+    assert f"{named} {spec}: no such file" in line
     assert not out.exists()
 
 
