@@ -53,8 +53,6 @@ class RigNeeds:
 class NoFaults:
     """The fault injector of a run without faults: every hook leaves things as they are."""
 
-    enabled = False
-
     def wrap_pose_sensor(self, sensor):
         """The sensor itself."""
         return sensor
@@ -80,12 +78,8 @@ class NoFaults:
 
 
 class NoTrace:
-    """The recorder of a run without a trace: it hears everything and keeps nothing."""
-
-    attached = False
-
-    def on_control_step(self, loop) -> None:
-        """Nothing sampled."""
+    """The observer of a run without a trace or live view: it hears everything and keeps nothing
+    (nor is it called at every control step)."""
 
     def on_event(self, event) -> None:
         """Nothing written."""
@@ -187,7 +181,8 @@ def build_rig(
             faults = FaultInjector(scene, robot, cfg.faults, child_rng(seed, FAULT_STREAM))
         sensor = faults.wrap_pose_sensor(sensor)
         loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
-        loop.on_step.append(lambda loop: faults.on_control_step(loop.mission_time_s))
+        if cfg.faults.enabled:  # the null injector has nothing to advance: no call at every step
+            loop.on_step.append(lambda loop: faults.on_control_step(loop.mission_time_s))
         driver = BaseDriver(loop, cfg.base)
         eyes = Eyes(cfg)
         arm = ArmDriver(loop, cfg.arm, rng)
@@ -196,8 +191,10 @@ def build_rig(
             faults.grasp = grasp
             # The gripper's object-lost signal stops the base at once.
             driver.should_stop = grasp.slipped
-        # The trace samples the state from the loop's hooks; it never steers the robot.
-        trace = recorder_factory(scene) if recorder_factory is not None else NoTrace()
-        loop.on_step.append(trace.on_control_step)
-        trace.on_control_step(loop)
+        trace = NoTrace()
+        if recorder_factory is not None:
+            # The trace samples the state from the loop's hooks; it never steers the robot.
+            trace = recorder_factory(scene)
+            loop.on_step.append(trace.on_control_step)
+            trace.on_control_step(loop)
         yield Rig(cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, grasp, faults, trace)
