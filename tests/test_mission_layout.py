@@ -120,7 +120,7 @@ def test_a_world_of_an_assignment_with_no_mission_is_one_line_exit_2(tmp_path):
     data = json.loads(world.read_text())
     data["assignment"] = 7
     world.write_text(json.dumps(data))
-    result = CliRunner().invoke(cli, ["run", "--world", str(world), "--out", str(tmp_path / "o")])
+    result = CliRunner().invoke(cli, ["run", "-a", "3", "--world", str(world), "--out", str(tmp_path / "o")])
     assert result.exit_code == 2
     assert result.output.strip().splitlines() == [
         f"legocli: error: {world}: world is for assignment 7, which has no mission (1, 2, 3)"

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from legocli.catalog import BRIGHT_COLOURS
 from legocli.formats.mapfile import load_map
 from legocli.formats.world import POSES, BrickPlacement, WorldSpec, save_world
 from legocli.geometry.polygons import polygon_gap, polygon_inside_circle
@@ -39,7 +40,7 @@ from legocli.mission.sampling import (
     lift_to_clearance,
     pose_rotation,
 )
-from legocli.mission.worldgen import BRIGHT_COLOURS, settle
+from legocli.mission.worldgen import settle
 from legocli.resources import WORLDS_DIR, map_label
 
 ORIGINAL_SPAWNS: dict[int, tuple[tuple[int, float, float, int], ...]] = {
@@ -59,6 +60,8 @@ ORIGINAL_SPAWNS: dict[int, tuple[tuple[int, float, float, int], ...]] = {
     ),
 }
 """Per assignment, the original's spawned bricks: (area 1-4, x metres, y metres, class 0-10)."""
+ORIGINAL_ANY_POSE = {1: False, 2: False, 3: True}
+"""Per assignment, whether the original spawned its bricks in any pose (else all standing)."""
 CHOICE_SEED = 2024
 """Seed of the draw of the yaws, poses and colours the original did not record."""
 GENERATED_SEED = 7
@@ -101,7 +104,7 @@ def original_bricks(assignment: int, area_radius_m: float) -> list[BrickPlacemen
     for area, x, y, cls in ORIGINAL_SPAWNS[assignment]:
         colour = BRIGHT_COLOURS[int(rng.integers(len(BRIGHT_COLOURS)))]
         for _ in range(MAX_DRAWS):
-            free = assignment == 3 and cls not in STANDING_ONLY_CLASSES
+            free = ORIGINAL_ANY_POSE[assignment] and cls not in STANDING_ONLY_CLASSES
             pose = POSES[int(rng.integers(len(POSES)))] if free else "standing"
             side = 1 if rng.random() < 0.5 else -1
             yaw = float(rng.uniform(-math.pi, math.pi))
