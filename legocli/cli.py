@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from legocli import __version__
-from legocli.cli_config import config_options
+from legocli.cli_config import config_options, strategy_option
 from legocli.cli_options import ASSIGNMENT, CLASSIFIER, FAULTS, MAP, RUN_ASSIGNMENT, SEED, WEIGHTS, WORLD
 from legocli.cli_support import EXIT_DONE, EXIT_INCOMPLETE, error_line, fail
 from legocli.errors import LegoError
@@ -68,15 +68,7 @@ def cli() -> None:
     help="Output folder. Default: outputs/<assignment>-<seed>/ in the current folder "
     "(outputs/<world>-<seed>/ with --world).",
 )
-@click.option(
-    "--strategy",
-    type=click.Choice(["greedy", "plan"]),
-    default="greedy",
-    show_default=True,
-    help="Assignment 3 route strategy: greedy is the report's Algorithm 1; plan takes the step with the "
-    "least expected route, weighing what the unexplored areas may hold, and the best order of pick-ups "
-    "and deliveries once every area is known (shorter routes on average).",
-)
+@strategy_option()
 @FAULTS
 @CLASSIFIER
 @WEIGHTS
@@ -150,6 +142,7 @@ def run(
     from legocli.mission.outdir import check_writable_folder
     from legocli.mission.outputs import command_line
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
+    from legocli.mission.strategies import with_loaded_strategy
     from legocli.mission.watch import open_watch
 
     watch = None
@@ -162,6 +155,7 @@ def run(
             assignment, strategy, fault_profile(faults), classifier, str(cnn_weights) if cnn_weights else None
         )
         cfg, overrides = load_config(base, config_files, sets)
+        cfg = with_loaded_strategy(cfg, overrides)
         run_name = f"{cfg.mission.assignment}-{seed}" if world_path is None else f"{world_path.stem}-{seed}"
         out = out_dir or (Path("outputs") / run_name)
         check_writable_folder(out)  # before the world is generated: a bad folder fails at once
@@ -251,7 +245,7 @@ def config_group() -> None:
 
 @config_group.command("show")
 @ASSIGNMENT
-@click.option("--strategy", type=click.Choice(["greedy", "plan"]), default="greedy", show_default=True, help="As run.")
+@strategy_option("As run.")
 @FAULTS
 @CLASSIFIER
 @WEIGHTS
