@@ -1,7 +1,7 @@
 """Cost of classifying one brick with the brick CNN on one core: crops and network.
 
-Usage: ``python benchmarks/bench_cnn_inference.py [--repeats N] [--weights PATH]``. The network
-runs in numpy on one thread (no torch); times (median and 95th percentile over ``--repeats`` runs):
+Usage: ``python benchmarks/bench_cnn_inference.py [--repeats N] [--weights PATH]``. With torch
+limited to one thread, times (median and 95th percentile over ``--repeats`` runs):
 
 * turning both images of a look into height maps (once per look, whatever the number of bricks);
 * cutting the top crop (upper camera) and the side crop (lower camera) of one brick;
@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from legocli.config import CamerasConfig
 from legocli.learning.scenes import T_base_camera, camera_pose
@@ -53,6 +54,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=500)
     parser.add_argument("--weights", type=Path, default=None)
     args = parser.parse_args()
+    torch.set_num_threads(1)
     cameras = CamerasConfig()
     upper, lower = _blank_view(cameras.upper, "upper"), _blank_view(cameras.lower, "lower")
     centre = (0.92, 0.03)

@@ -1,4 +1,4 @@
-"""Perception on arrays only (NumPy, OpenCV; torch only to train the CNN; no simulator).
+"""Perception on arrays only (NumPy, OpenCV, torch for the CNN; no simulator).
 
 Where to look:
 

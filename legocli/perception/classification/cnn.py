@@ -1,11 +1,7 @@
 """Running the brick CNN: loading and saving weights, class probabilities of crops and detections.
 
-Inference needs no torch: the weights file is read by :mod:`~legocli.perception.classification.torchfile`
-and the network runs in numpy (:mod:`~legocli.perception.classification.forward`), so a mission does
-not pay torch's import (~1.7 s of CPU). Only :func:`save_weights` (training) imports torch.
-
-Weights file (``torch.save`` of a plain dict; read by an unpickler that admits only containers and
-tensors, like ``torch.load(..., weights_only=True)``, so loading runs no pickled code)::
+Weights file (``torch.save`` of a plain dict, read back with ``torch.load(..., weights_only=True)``,
+so loading runs no pickled code)::
 
     {"format": "legocli-brick-cnn", "version": 1,
      "crop": {width_px, height_px, pixel_m, height_unit_m, channels},   # must match crops.py
@@ -13,25 +9,22 @@ tensors, like ``torch.load(..., weights_only=True)``, so loading runs no pickled
      "info": {...},                                                    # training record (JSON-like)
      "state_dict": {name: tensor}}
 
-The shipped weights are package data, :data:`DEFAULT_WEIGHTS`. Inference runs on one thread.
+The shipped weights are package data, :data:`DEFAULT_WEIGHTS`. Inference uses torch's current
+thread count; a mission running in a process pool should set ``torch.set_num_threads(1)``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
+import torch
 
 from legocli.catalog import BRICKS, NUM_CLASSES
 from legocli.errors import WeightsError
-from legocli.perception.classification import torchfile
 from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
-from legocli.perception.classification.forward import NumpyBrickCnn, softmax
+from legocli.perception.classification.network import BrickCnn
 from legocli.resources import CNN_WEIGHTS
-
-if TYPE_CHECKING:
-    from legocli.perception.classification.network import BrickCnn
 
 DEFAULT_WEIGHTS = CNN_WEIGHTS
 """The weights shipped with legocli (package data, see :mod:`legocli.resources`)."""
@@ -47,8 +40,6 @@ def save_weights(path: Path, model: BrickCnn, info: dict) -> None:
         model: the trained network.
         info: JSON-like record of how it was trained (settings, data, accuracy).
     """
-    import torch  # training's side: the mission only reads weights
-
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
         "format": FORMAT,
@@ -65,8 +56,8 @@ def _read(path: Path) -> dict:
     if not path.is_file():
         raise WeightsError(f"classifier weights not found: {path}")
     try:
-        payload = torchfile.load(path)
-    except (OSError, torchfile.TorchFileError) as err:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many kinds (zip, unpickling, EOF) for a damaged file
         raise WeightsError(f"classifier weights {path} cannot be read: {type(err).__name__}: {err}") from err
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise WeightsError(f"{path} is not a legocli brick CNN weights file")
@@ -78,16 +69,16 @@ def _read(path: Path) -> dict:
 
 
 class CnnClassifier:
-    """The brick CNN with its weights, in eval mode (numpy, no torch).
+    """The brick CNN with its weights, in eval mode.
 
     Args:
-        network: the network with its weights.
+        model: the network.
         info: the training record stored with the weights.
         path: where the weights came from.
     """
 
-    def __init__(self, network: NumpyBrickCnn, info: dict, path: Path) -> None:
-        self.network = network
+    def __init__(self, model: BrickCnn, info: dict, path: Path) -> None:
+        self.model = model.eval()
         self.info = info
         self.path = path
 
@@ -100,12 +91,14 @@ class CnnClassifier:
         """
         path = Path(path) if path is not None else DEFAULT_WEIGHTS
         payload = _read(path)
+        model = BrickCnn()
         try:
-            network = NumpyBrickCnn(payload["state_dict"])
-        except (KeyError, ValueError, TypeError) as err:
+            model.load_state_dict(payload["state_dict"])
+        except (KeyError, RuntimeError, TypeError) as err:
             raise WeightsError(f"{path}: weights do not fit the network: {err}") from err
-        return cls(network, payload.get("info", {}), path)
+        return cls(model, payload.get("info", {}), path)
 
+    @torch.no_grad()
     def predict(self, crops: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
         """Class probabilities of stored crops.
 
@@ -128,7 +121,8 @@ class CnnClassifier:
             raise ValueError(f"crops of shapes {top.shape} and {side.shape} do not fit the network")
         if top.shape[0] == 0:
             return np.zeros((0, NUM_CLASSES))
-        return softmax(self.network.logits(top, side))
+        x_top, x_side = (torch.from_numpy(np.ascontiguousarray(a)).float() for a in (top, side))
+        return torch.softmax(self.model(x_top, x_side), dim=1).double().numpy()
 
     def predict_detections(self, top_view: CameraView, detections, side_view: CameraView | None = None) -> np.ndarray:
         """Class probabilities (n, 11) of detections, from crops around their boxes.

@@ -20,7 +20,7 @@ the height above the floor in units of :data:`HEIGHT_UNIT_M` (0.5 mm, saturating
 The floor height is the median of the dark pixels, as in :mod:`legocli.perception.detection.localize`. A
 missing side crop is all zeros (nothing seen).
 
-This module is part of the classifier's run-time side (with :mod:`~legocli.perception.classification.forward` and
+This module is part of the classifier's run-time side (with :mod:`~legocli.perception.classification.network` and
 :mod:`~legocli.perception.classification.cnn`): it imports numpy, OpenCV and the perception layer only.
 """
 
