@@ -2,7 +2,8 @@
 
 Heavy libraries (pybullet, pinocchio, OpenCV, torch) are imported inside the commands, so
 ``legocli --help`` answers at once. Every :class:`~legocli.errors.LegoError` becomes one line on
-stderr and exit code 2; a mission that ran but did not finish its work exits with 1.
+stderr and exit code 2; a mission that ran but did not succeed (``success`` false in summary.json:
+a brick not found, misclassified, out of the 10 mm, or not delivered) exits with 1.
 """
 
 from __future__ import annotations
@@ -128,8 +129,9 @@ def run(
 
     Writes OUTPUT.txt (one line per brick, the course's format), world.json (the world as
     simulated, ground truth) and summary.json (times, per-brick errors, stop-pose errors, KPIs) to
-    the output folder, then prints the KPI table. Exit code 0 when every area was visited and
-    every brick reported, 1 when the mission ran but did not finish its work, 2 for bad input.
+    the output folder, then prints the KPI table. Exit code 0 when the mission succeeded
+    (summary.json's success: every brick found and classified, within 10 mm in assignment 1, in
+    its right basket in 2 and 3), 1 when it ran but did not succeed, 2 for bad input.
 
     --live and --gui watch the run as it happens (paced by --speed); the outputs are the same as
     without them.
@@ -183,7 +185,7 @@ def run(
         out_console.print(bricks_table(summary))
         out_console.print(kpi_table(summary))
         out_console.print(f"outputs in [bold]{out}[/]")
-    sys.exit(EXIT_DONE if summary["completed"] else EXIT_INCOMPLETE)
+    sys.exit(EXIT_DONE if summary["success"] else EXIT_INCOMPLETE)
 
 
 @cli.command()

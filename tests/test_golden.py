@@ -6,6 +6,7 @@ case's flags, recorded from the code before issue 14 (see tests/golden_compare.p
 says why in its commit.
 """
 
+import json
 from pathlib import Path
 
 import pytest
@@ -34,12 +35,12 @@ def test_every_case_has_its_golden_folder():
 def test_run_reproduces_the_golden_outputs(case, tmp_path):
     out = tmp_path / case
     result = CliRunner().invoke(cli, ["run", *CASES[case], "--out", str(out), "--quiet"])
-    assert result.exit_code == 0, result.output
+    golden_success = json.loads((GOLDEN / case / "summary.json").read_text())["success"]
+    assert result.exit_code == (0 if golden_success else 1), result.output  # the exit code follows success
     assert compare_run(GOLDEN / case, out) == []
 
 
 def test_the_comparison_sees_a_changed_value_a_missing_key_and_a_changed_line(tmp_path):
-    import json
     import shutil
 
     golden = GOLDEN / "a1-s1000-fd"

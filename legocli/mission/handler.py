@@ -114,8 +114,9 @@ class BrickHandler:
         return task
 
     def _look(self, est_pose: tuple[float, float, float]) -> LookResult:
-        # The lower camera only for the CNN and the trace: nobody else would look at it.
-        lower = self.rig.tracing or self.cfg.vision.classifier != "geometry"
+        # The lower camera only for the CNN: nobody else looks at it. Never for an observer (the
+        # trace, a live view): a render and its camera faults' random draws would change the run.
+        lower = self.cfg.vision.classifier != "geometry"
         return self.rig.eyes.look(self.rig.scene, est_pose, self.rig.faults.perturb_image, lower)
 
     def _second_look(self, area: int, target: tuple[float, float, float], look: LookResult) -> LookResult:

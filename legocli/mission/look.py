@@ -43,12 +43,12 @@ class Seen:
 
 @dataclass
 class LookResult:
-    """Images and detections of one look."""
+    """Images and detections of one look (``lower_*`` None when the lower camera was not rendered)."""
 
     upper_rgb: np.ndarray
     upper_depth_m: np.ndarray
-    lower_rgb: np.ndarray
-    lower_depth_m: np.ndarray
+    lower_rgb: np.ndarray | None
+    lower_depth_m: np.ndarray | None
     T_world_upper_est: np.ndarray
     seen: list[Seen]
 
@@ -82,8 +82,8 @@ class Eyes:
             scene: the scene with the robot.
             est_pose: the robot's estimated pose (x, y, yaw), used to place what is seen.
             perturb: optional ``(rgb, depth) -> (rgb, depth)`` applied to each image (camera faults).
-            lower: also render the lower camera (for the CNN and the trace; an empty image otherwise,
-                since nobody would look at it and it costs as much as a tenth of the episode).
+            lower: also render the lower camera (for the CNN; otherwise the pipeline gets an empty
+                image it does not read, the result holds None, and the run costs a tenth less).
         """
         robot = scene.robot
         upper_rgb, upper_depth = render(scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
@@ -102,6 +102,8 @@ class Eyes:
         images = CameraImages(upper_rgb, upper_depth, lower_rgb, lower_depth)
         poses = CameraPoses(T_world_upper_est, T_world_base_est @ self.T_base_lower)
         seen = [_seen(brick) for brick in perceive(images, poses, self.cfg, self.cnn)]
+        if not lower:
+            lower_rgb = lower_depth = None
         return LookResult(upper_rgb, upper_depth, lower_rgb, lower_depth, T_world_upper_est, seen)
 
 

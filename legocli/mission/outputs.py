@@ -48,7 +48,7 @@ def build_summary(
         "strategy": own["strategy"],
         "completed": result.completed,
         "success": scored["success"],
-        "failures": list(result.failures),
+        "failures": [*result.failures, *scored.get("failures", ())],
         "mission_time_s": result.mission_time_s,
         "mission_steps": result.mission_steps,
         "wall_time_s": result.wall_time_s,

@@ -133,11 +133,6 @@ class Rig:
     faults: FaultInjector | NoFaults
     trace: object
 
-    @property
-    def tracing(self) -> bool:
-        """Whether an observer (the trace, a live view) is attached."""
-        return not isinstance(self.trace, NoTrace)
-
     def estimated_pose(self) -> tuple[float, float, float]:
         """The base's estimated pose (x m, y m, yaw rad), never ground truth."""
         p = self.loop.pose

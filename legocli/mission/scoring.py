@@ -91,7 +91,8 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
     With baskets (``basket_cfg`` given: missions that store bricks), each brick also gets
     ``delivered_basket`` (the class of the basket it rests in at the end, from ground truth, or
     None), ``arm_time_s`` and ``outcome``, and success is every brick in its right basket; without,
-    success is every brick classified and localized within 10 mm.
+    success is every brick classified and localized within 10 mm. ``failures`` names each brick
+    never detected (``area N: brick never detected``) when the mission recorded no failure itself.
     """
     with_baskets = basket_cfg is not None
     bricks = []
@@ -160,7 +161,16 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
             b["correct_class"] and b["localization_error_m"] is not None and b["localization_error_m"] <= 0.010
             for b in truth
         )
-    return {"bricks": bricks, "stops": stops, "kpi": kpi, "success": success}
+    # A brick the robot never saw is a failure nobody recorded during the mission (the robot cannot
+    # know of it); say so, unless the mission already says why it stopped short.
+    unseen = [] if result.failures else [b for b in truth if never_detected(b)]
+    failures = [f"area {b['area']}: brick never detected" for b in unseen]
+    return {"bricks": bricks, "stops": stops, "kpi": kpi, "success": success, "failures": failures}
+
+
+def never_detected(row: dict) -> bool:
+    """Whether a scored brick row is a world brick no report matched (never detected)."""
+    return row["true_class"] is not None and row["estimated_class"] is None
 
 
 def oracle_route_length(world: WorldSpec) -> float | None:

@@ -276,22 +276,28 @@ class Recorder:
         self.writer.log(event.time_s, level, event.kind, event.message)
 
     def on_look(self, time_s: float, area: int, look, cameras) -> None:
-        """Images and calibrations of both cameras, and the look's brick estimates on ``/scene``.
+        """Images and calibrations of the cameras, and the look's brick estimates on ``/scene``.
+
+        A camera whose image is None (the lower one when the classifier is ``geometry``: it is not
+        rendered, whether traced or not, so the trace changes nothing) has no image and no calibration.
 
         Args:
             time_s: simulated time of the look, s.
             area: the area looked at (1-4).
-            look: a ``LookResult`` (``upper_rgb``, ``lower_rgb``, ``seen`` with ``xy_world_m``,
+            look: a ``LookResult`` (``upper_rgb``, ``lower_rgb`` or None, ``seen`` with ``xy_world_m``,
                 ``yaw_rad``, ``class_index``, ``confidence``).
             cameras: a ``CamerasConfig`` (image sizes and focal lengths).
         """
         self._flush()
         for name in CAMERAS:
+            rgb = getattr(look, f"{name}_rgb")
+            if rgb is None:
+                continue
             cam = getattr(cameras, name)
             K = np.array([[cam.fx_px, 0.0, cam.width_px / 2.0], [0.0, cam.fy_px, cam.height_px / 2.0], [0, 0, 1.0]])
             frame = f"{name}_camera_link"
             self.writer.calibration(time_s, name, K, cam.width_px, cam.height_px, frame)
-            self.writer.image(time_s, name, getattr(look, f"{name}_rgb"), self.cfg.trace.image_format, frame)
+            self.writer.image(time_s, name, rgb, self.cfg.trace.image_format, frame)
         self.writer.scene(time_s, [estimate_entity(msg.ns_of(time_s), area, look.seen)])
 
     def on_plan(self, time_s: float, waypoints_xy: Sequence[Sequence[float]]) -> None:
