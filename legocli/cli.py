@@ -185,7 +185,9 @@ def run(
         out_console.print(bricks_table(summary))
         out_console.print(kpi_table(summary))
         out_console.print(f"outputs in [bold]{out}[/]")
-    sys.exit(EXIT_DONE if summary["success"] else EXIT_INCOMPLETE)
+    from legocli.sweep.aggregate import episode_success  # summary.json's success, as a sweep counts it
+
+    sys.exit(EXIT_DONE if episode_success(summary) else EXIT_INCOMPLETE)
 
 
 @cli.command()

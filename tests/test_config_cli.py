@@ -55,7 +55,7 @@ def captured(monkeypatch):
 
     def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         seen.update(cfg=cfg, overrides=overrides)
-        return {"completed": True}
+        return {"completed": True, "success": True}
 
     monkeypatch.setattr(runner, "load_inputs", load_inputs)
     monkeypatch.setattr(runner, "run_episode", run_episode)

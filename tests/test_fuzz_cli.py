@@ -253,6 +253,6 @@ def test_real_runs_on_random_worlds_end_in_time(tmp_path):
         else:
             assert {p.name for p in (case / "out").iterdir()} == outputs
             summary = json.loads((case / "out" / "summary.json").read_text())
-            assert summary["completed"] == (done.returncode == 0)
+            assert summary["success"] == (done.returncode == 0)
 
     check()

@@ -157,7 +157,7 @@ def stub_run(monkeypatch):
     def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
         calls.append(out_dir)
         _write_run(Path(out_dir), RunIdentity(cfg.mission.assignment, inputs.seed, MAP, cfg.to_dict()))
-        return {"completed": True}
+        return {"completed": True, "success": True}
 
     monkeypatch.setattr(runner, "load_inputs", load_inputs)
     monkeypatch.setattr(runner, "run_episode", run_episode)

@@ -87,7 +87,7 @@ def no_simulation(tmp_path, monkeypatch):
     monkeypatch.setattr(worldgen, "generate_world", lambda a, seed, spec, text, cfg: _world(a, spec.path))
 
     def run_episode(cfg, inputs, out_dir, command, overrides=None):
-        summary = {"completed": True, "assignment": cfg.mission.assignment, "seed": inputs.seed}
+        summary = {"completed": True, "success": True, "assignment": cfg.mission.assignment, "seed": inputs.seed}
         summary.update(map=inputs.map_path, config=cfg.to_dict())
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         (Path(out_dir) / "summary.json").write_text(json.dumps(summary))
