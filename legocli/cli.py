@@ -187,9 +187,7 @@ def run(
         out_console.print(f"outputs in [bold]{out}[/]")
     from legocli.sweep.aggregate import episode_success  # summary.json's success, as a sweep counts it
 
-    # Done means the mission ran to its end AND did its work right (a world with no bricks can score a
-    # success while a planning failure stopped the run).
-    sys.exit(EXIT_DONE if summary["completed"] and episode_success(summary) else EXIT_INCOMPLETE)
+    sys.exit(EXIT_DONE if episode_success(summary) else EXIT_INCOMPLETE)
 
 
 @cli.command()

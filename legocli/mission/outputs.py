@@ -47,7 +47,8 @@ def build_summary(
         "overrides": dict(overrides or {}),
         "strategy": own["strategy"],
         "completed": result.completed,
-        "success": scored["success"],
+        # A run that stopped short did not do its work, whatever the bricks it leaves score.
+        "success": result.completed and scored["success"],
         "failures": [*result.failures, *scored.get("failures", ())],
         "mission_time_s": result.mission_time_s,
         "mission_steps": result.mission_steps,
