@@ -11,7 +11,7 @@ import pybullet as pb
 import pytest
 from perception_synth import upper_camera_pose
 
-from legocli.catalog import BRICKS, NUM_CLASSES
+from legocli.catalog import BRICKS, BRIGHT_COLOURS, NUM_CLASSES
 from legocli.config import BRICK_URDF_DIR, CameraConfig, CamerasConfig, VisionConfig
 from legocli.geometry.transforms import invert, matrix_to_quat, se3_from_se2
 from legocli.perception import CameraModel, classify_geometry, detect_bricks
@@ -21,14 +21,7 @@ from legocli.sim.camera import render
 CAMERA = CamerasConfig().upper
 MODEL = CameraModel.from_config(CAMERA)
 CASES_PER_CLASS = 10
-COLOURS = (  # the world generator's palette; red is the darkest in gray (~52 on its shaded faces)
-    (0.90, 0.10, 0.10, 1.0),
-    (0.95, 0.75, 0.05, 1.0),
-    (0.10, 0.45, 0.90, 1.0),
-    (0.15, 0.75, 0.25, 1.0),
-    (0.95, 0.95, 0.95, 1.0),
-    (0.95, 0.45, 0.05, 1.0),
-)
+COLOURS = BRIGHT_COLOURS  # the world generator's palette; red is the darkest in gray (~52 on its shaded faces)
 PARKED = ([0.0, 0.0, -10.0], [0.0, 0.0, 0.0, 1.0])
 
 pytestmark = pytest.mark.skipif(
