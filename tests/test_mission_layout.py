@@ -1,9 +1,10 @@
-"""The mission layer's shape: small modules, no import cycle through it, nothing else asking which assignment."""
+"""The mission layer's shape: nothing outside missions/ asks which assignment a run is.
+
+Cycles and module sizes are held for every module by test_layers.py and test_module_size.py.
+"""
 
 import ast
 from pathlib import Path
-
-import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "legocli"
 
@@ -14,69 +15,6 @@ def _module_name(path: Path) -> str:
 
 
 MODULES = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
-
-
-def _imports(name: str) -> set[str]:
-    """Every legocli module ``name`` imports, at module level or inside functions."""
-    path = MODULES[name]
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            targets = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                base = ".".join(
-                    package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else [])
-                )
-            targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names]
-        else:
-            continue
-        out |= {t for t in targets if t in MODULES and t != name}
-    return out
-
-
-def _cycles() -> list[set[str]]:
-    """Strongly connected components of more than one module (Tarjan)."""
-    graph = {m: _imports(m) for m in MODULES}
-    index, low, stack, on_stack, out = {}, {}, [], set(), []
-
-    def visit(v):
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in graph[v]:
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = set()
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                component.add(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                out.append(component)
-
-    for m in sorted(graph):
-        if m not in index:
-            visit(m)
-    return out
-
-
-def test_no_import_cycle_goes_through_the_mission_or_planning_layers():
-    for component in _cycles():
-        assert not any(m.startswith(("legocli.mission", "legocli.planning")) for m in component), component
-
-
-@pytest.mark.parametrize("name", sorted(m for m in MODULES if m.startswith("legocli.mission")))
-def test_mission_modules_are_at_most_400_lines(name):
-    assert len(MODULES[name].read_text().splitlines()) <= 400
 
 
 def _is_assignment(node: ast.AST) -> bool:
