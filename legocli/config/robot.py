@@ -29,6 +29,9 @@ class SimConfig:
         control_dt_s: control period: a whole number of physics steps.
         solver_iterations: [iterations] PyBullet's constraint solver iterations per physics step.
         brick_sleeping: let bricks at rest sleep (skipped by the solver until touched).
+        steady_stride: [steps] physics steps integrated as one in the steady part of a motion
+            (cruising, turning at a constant rate, standing still): a divisor of the physics steps
+            per control step; 1 integrates every step.
     """
 
     # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
@@ -38,6 +41,8 @@ class SimConfig:
     control_dt_s: Positive = 1.0 / 60.0
     solver_iterations: PositiveInt = 10
     brick_sleeping: bool = True
+    # 2: steady phases run at 60 Hz, the ramps (where wheel contacts need it) at 120 Hz.
+    steady_stride: PositiveInt = 2
 
     def __post_init__(self) -> None:
         check_section(self, "sim")
@@ -49,6 +54,13 @@ class SimConfig:
             raise FieldError(
                 "sim.control_dt_s", self.control_dt_s, expected, ("sim.control_dt_s", "sim.physics_dt_s")
             ) from None
+        if self.steps_per_control % self.steady_stride:
+            raise FieldError(
+                "sim.steady_stride",
+                self.steady_stride,
+                f"a divisor of the {self.steps_per_control} physics steps per control step",
+                ("sim.steady_stride", "sim.control_dt_s", "sim.physics_dt_s"),
+            )
 
     @property
     def steps_per_control(self) -> int:

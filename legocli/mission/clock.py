@@ -18,6 +18,10 @@ from legocli.control.estimator import PoseEstimate, PoseEstimator
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
 
+RELOCALIZE_SETTLE_S = 0.25
+"""Standing still, the first this long after braking runs every physics step (the base and the arm
+settle on their soft contacts); the rest of a re-localization is steady."""
+
 
 class MissionTimeout(Exception):
     """The mission used up its time budget; the message says which limit, e.g.
@@ -48,6 +52,7 @@ class ControlLoop:
         self.estimator = PoseEstimator(initial, base.wheel_radius_m, base.wheel_separation_m, base.estimator_gain)
         self.estimator.predict(*self.robot.wheel_angles())
         self.mission_start_step = scene.steps
+        self.steady_stride = cfg.sim.steady_stride
         self.on_step: list[Callable[[ControlLoop], None]] = []
         self._last_reading = (initial.x_m, initial.y_m, initial.yaw_rad)
         self.max_mission_time_s = cfg.mission.max_mission_time_s
@@ -78,8 +83,11 @@ class ControlLoop:
                 f"wall-clock limit of {self.max_wall_time_s:g} s reached after {self.mission_time_s:.2f} s simulated"
             )
 
-    def step(self, v_mps: float, omega_radps: float) -> None:
+    def step(self, v_mps: float, omega_radps: float, steady: bool = False) -> None:
         """One control step commanding a body twist (acceleration-limited).
+
+        ``steady``: the caller is in a steady phase of a motion (cruising, turning at a constant
+        rate), where the control step may be integrated as one longer physics step.
 
         Raises:
             MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
@@ -97,7 +105,8 @@ class ControlLoop:
             )
             self._braked = False
         self.twist = (v, w)
-        self.scene.step(self.steps_per_control)
+        stride = self.steady_stride if steady else 1
+        self.scene.step(self.steps_per_control, stride)
         self.estimator.predict(*self.robot.wheel_angles())
         self._last_reading = self.sensor.read()
         self.estimator.correct(*self._last_reading)
@@ -123,8 +132,9 @@ class ControlLoop:
         """
         self.stop()
         readings = []
-        for _ in range(max(1, round(duration_s / self.control_dt_s))):
-            self.step(0.0, 0.0)
+        settle = round(RELOCALIZE_SETTLE_S / self.control_dt_s)
+        for k in range(max(1, round(duration_s / self.control_dt_s))):
+            self.step(0.0, 0.0, steady=k >= settle)
             readings.append(self._last_reading)
         self.estimator.reset(*mean_pose(readings))
         return self.pose

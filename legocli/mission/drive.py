@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from legocli.config import BaseConfig
@@ -52,9 +53,12 @@ class BaseDriver:
     def _turn(self, turn: Turn) -> None:
         # Acceleration ramps are symmetric, so the angle lost ramping up is regained ramping down
         # (plan_turn sees to it) and t = angle / omega stays exact.
-        for _ in range(round(turn.duration_s / self.loop.control_dt_s)):
+        dt = self.loop.control_dt_s
+        n = round(turn.duration_s / dt)
+        first, last = _steady_window(n, abs(turn.omega_radps) / self.base.max_angular_accel_radps2, dt)
+        for k in range(n):
             self._check()
-            self.loop.step(0.0, turn.omega_radps)
+            self.loop.step(0.0, turn.omega_radps, steady=first <= k < last)
         self.loop.stop()
 
     def turn_to(self, yaw_rad: float, turn_rate_radps: float) -> None:
@@ -67,6 +71,7 @@ class BaseDriver:
         drive = plan_drive(p.x_m, p.y_m, x_m, y_m, self.base.drive_speed_mps, self.base.max_accel_mps2)
         n = round(drive.duration_s / self.loop.control_dt_s)
         dt = self.loop.control_dt_s
+        first, last = _steady_window(n, drive.peak_speed_mps / self.base.max_accel_mps2, dt)
         for k in range(n):
             self._check()
             x_ref, y_ref, yaw_ref, v_ref = drive.reference((k + 1) * dt)
@@ -84,7 +89,7 @@ class BaseDriver:
                 self.base.lyapunov_ktheta,
             )
             v, w = saturate_twist(v, w, self.base.max_speed_mps, self.base.max_turn_rate_radps)
-            self.loop.step(v, w)
+            self.loop.step(v, w, steady=first <= k < last)
         return drive.distance_m
 
     def arrive(self, x_m: float, y_m: float, yaw_rad: float) -> int:
@@ -113,3 +118,16 @@ class BaseDriver:
         self.turn_to(yaw_rad, self.base.turn_rate_final_radps)
         self.loop.stop()
         return DriveReport(self.loop.mission_time_s - t0, distance)
+
+
+def _steady_window(n: int, ramp_s: float, dt_s: float) -> tuple[int, int]:
+    """Control steps ``[first, last)`` of an n-step motion command that lie between its ramps.
+
+    The rate limits ramp the twist up over ``ramp_s`` at the start; the motion's own plan ramps
+    it down over as long at its end (the drive's trapezoid; the turn's ``stop``). Between the two
+    the command is steady and physics may take longer steps (``ControlLoop.step(steady=True)``):
+    measured on assignment 2, stop, heading, grasp and localization errors stay as they were, while
+    running every step at 60 Hz doubles the stop errors (the ramps are where the contacts need it).
+    """
+    ramp = math.ceil(ramp_s / dt_s)
+    return ramp, n - ramp

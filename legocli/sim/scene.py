@@ -80,6 +80,7 @@ class Scene:
             self.add_brick(placement)
         self.robot: SimRobot | None = None
         self.steps = 0
+        self._stride = 1
 
     def add_brick(self, placement) -> int:
         """Load one brick URDF at its placement; it may sleep while nothing touches it."""
@@ -112,9 +113,17 @@ class Scene:
         self.robot = SimRobot(self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base)
         return self.robot
 
-    def step(self, n: int = 1) -> None:
-        """Advance physics by ``n`` fixed time steps; the only place physics time advances."""
-        for _ in range(n):
+    def step(self, n: int = 1, stride: int = 1) -> None:
+        """Advance physics by ``n`` fixed time steps; the only place physics time advances.
+
+        With ``stride`` > 1 (a divisor of ``n``), every ``stride`` steps are integrated as one step of
+        ``stride`` times the time step: for steady motion, where the dynamics allow it. Time is still
+        counted in fixed steps, so the clock reads the same either way.
+        """
+        if stride != self._stride:
+            pb.setPhysicsEngineParameter(fixedTimeStep=stride * self.cfg.sim.physics_dt_s, physicsClientId=self.client)
+            self._stride = stride
+        for _ in range(n // stride):
             pb.stepSimulation(physicsClientId=self.client)
         self.steps += n
 
