@@ -16,8 +16,8 @@ from legocli.sim.scene import Scene
 RELEASE_HEIGHT_M = 0.77
 """Height of the brick's origin when the gripper opens over a basket in an episode (carry pose)."""
 CONTACT_SLACK_M = 0.004
-"""How much closer to the ground than the floor's top a resting brick may get (contact slop); one
-that fell through the 1 cm floor plate reaches into the ground by 1-10 cm."""
+"""How far into the ground a resting brick may reach (contact slop); one that fell through the
+floor would reach far further."""
 
 
 def _height_above_ground_m(scene: Scene, body: int) -> float:
@@ -42,5 +42,5 @@ def test_a_brick_dropped_from_the_carry_height_stays_on_the_basket_floor(tilt):
             c = state.brick_class
             assert abs(state.position_m[0] - 2.0 * c) < cfg.baskets.inner_size_m / 2, f"class {c} left its basket"
             height = _height_above_ground_m(scene, state.body)
-            # The floor plate's top is at the wall thickness above the ground.
-            assert height > cfg.baskets.wall_thickness_m - CONTACT_SLACK_M, f"class {c} sank to {height * 1000:.1f} mm"
+            # The basket's floor is the ground (see legocli.sim.baskets).
+            assert height > -CONTACT_SLACK_M, f"class {c} sank to {height * 1000:.1f} mm"
