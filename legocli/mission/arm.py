@@ -37,8 +37,12 @@ class ArmDriver:
         self.ik_options = IKOptions(restarts=cfg.ik_restarts)
 
     # --- joint space ------------------------------------------------------------------------
-    def move_joints(self, q_goal) -> float:
-        """Follow a cubic from the current commanded configuration to ``q_goal``; returns its duration."""
+    def move_joints(self, q_goal, free: bool = False) -> float:
+        """Follow a cubic from the current commanded configuration to ``q_goal``; returns its duration.
+
+        ``free``: the motion is through free space (nothing is grasped or pushed on the way), so
+        the control loop may integrate it with longer physics steps (``ControlLoop.step(steady=True)``).
+        """
         q_goal = np.asarray(q_goal, dtype=float)
         cfg = self.cfg
         duration = min_duration_s(
@@ -51,26 +55,28 @@ class ArmDriver:
             t = min(k * dt, duration)
             q_ref = seg.position(t)
             self.robot.command_arm(q_ref, self.opening_m, seg.velocity(t))
-            self.loop.step(0.0, 0.0)
+            self.loop.step(0.0, 0.0, steady=free)
             err = float(np.max(np.abs(self.robot.arm_angles() - q_ref)))
             self.max_tracking_error_rad = max(self.max_tracking_error_rad, err)
         self.q = q_goal
         return n * dt
 
-    def carry(self) -> float:
-        """Back to the carry pose (folded over the base, out of the cameras' view)."""
-        return self.move_joints(CARRY_Q_RAD)
+    def carry(self, free: bool = False) -> float:
+        """Back to the carry pose (folded over the base, out of the cameras' view); ``free`` as in
+        :meth:`move_joints`."""
+        return self.move_joints(CARRY_Q_RAD, free)
 
     # --- task space ---------------------------------------------------------------------------
     def solve(self, T_base_tcp: np.ndarray) -> IKResult:
         """IK for the tool centre point, seeded from the current configuration."""
         return solve_ik(self.model, T_base_tcp, self.q, self.rng, options=self.ik_options)
 
-    def move_tcp(self, position_base_m, yaw_base_rad: float) -> IKResult:
+    def move_tcp(self, position_base_m, yaw_base_rad: float, free: bool = False) -> IKResult:
         """Put the TCP at a base-frame position with the gripper pointing down at a yaw.
 
         The gripper is symmetric under a half turn, so of ``yaw`` and ``yaw + pi`` the one nearer
         the current wrist is tried first. Returns the IK result; the arm moves only on success.
+        ``free`` as in :meth:`move_joints`.
         """
         current = self.model.fk(self.q)
         current_yaw = math.atan2(current[1, 0], current[0, 0])
@@ -85,7 +91,7 @@ class ArmDriver:
             T[:3, 3] = position_base_m
             result = self.solve(T)
             if result.success:
-                self.move_joints(result.q)
+                self.move_joints(result.q, free)
                 return result
         return result
 

@@ -99,7 +99,7 @@ def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], pla
     low = _to_base(T_world_base, plan.xy_world_m, plan.grasp_height_m)
     high = _to_base(T_world_base, plan.xy_world_m, plan.top_height_m + cfg.approach_height_m)
     arm.set_gripper(min(GRIPPER_MAX_OPENING_M, plan.width_m + 2 * cfg.grip_margin_m))
-    if not arm.move_tcp(high, yaw_base).success:
+    if not arm.move_tcp(high, yaw_base, free=True).success:
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the brick")
     if not arm.move_tcp(low, yaw_base).success:
@@ -112,7 +112,7 @@ def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], pla
         arm.set_gripper(min(GRIPPER_MAX_OPENING_M, plan.width_m + 2 * cfg.grip_margin_m))
     lift = _to_base(T_world_base, plan.xy_world_m, plan.top_height_m + cfg.lift_height_m)
     arm.move_tcp(lift, yaw_base)  # straight up first: the neighbours stay untouched (report ch. 3)
-    arm.carry()
+    arm.carry(free=True)
     if not held:
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "fingers closed on nothing")
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
@@ -157,11 +157,11 @@ def store(
     where = basket_xy_m if release_xy_m is None else release_xy_m
     above = _to_base(T_world_base, where, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
     # Any gripper yaw will do over a basket: try a few, nearest the current wrist first.
-    ok = any(arm.move_tcp(above, yaw).success for yaw in (0.0, math.pi / 4, -math.pi / 4, math.pi / 2))
+    ok = any(arm.move_tcp(above, yaw, free=True).success for yaw in (0.0, math.pi / 4, -math.pi / 4, math.pi / 2))
     if not ok:
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the basket")
     grasp.release()
     arm.set_gripper(GRIPPER_MAX_OPENING_M)
-    arm.carry()
+    arm.carry(free=True)
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
