@@ -39,7 +39,7 @@ from pathlib import Path
 
 import pybullet as pb
 
-from legocli.sim.bodies import native_output_silenced
+from legocli.sim.quiet import native_output_silenced
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_URDF = HERE / "data" / "robot_reference.urdf"
