@@ -55,7 +55,8 @@ class BaseDriver:
         # (plan_turn sees to it) and t = angle / omega stays exact.
         dt = self.loop.control_dt_s
         n = round(turn.duration_s / dt)
-        first, last = _steady_window(n, abs(turn.omega_radps) / self.base.max_angular_accel_radps2, dt)
+        # The turn's ramp down is the stop() after the loop: steady up to its last step.
+        first, last = _steady_window(n, abs(turn.omega_radps) / self.base.max_angular_accel_radps2, dt, False)
         for k in range(n):
             self._check()
             self.loop.step(0.0, turn.omega_radps, steady=first <= k < last)
@@ -71,7 +72,7 @@ class BaseDriver:
         drive = plan_drive(p.x_m, p.y_m, x_m, y_m, self.base.drive_speed_mps, self.base.max_accel_mps2)
         n = round(drive.duration_s / self.loop.control_dt_s)
         dt = self.loop.control_dt_s
-        first, last = _steady_window(n, drive.peak_speed_mps / self.base.max_accel_mps2, dt)
+        first, last = _steady_window(n, drive.peak_speed_mps / self.base.max_accel_mps2, dt, True)
         for k in range(n):
             self._check()
             x_ref, y_ref, yaw_ref, v_ref = drive.reference((k + 1) * dt)
@@ -120,14 +121,14 @@ class BaseDriver:
         return DriveReport(self.loop.mission_time_s - t0, distance)
 
 
-def _steady_window(n: int, ramp_s: float, dt_s: float) -> tuple[int, int]:
+def _steady_window(n: int, ramp_s: float, dt_s: float, ramps_down: bool) -> tuple[int, int]:
     """Control steps ``[first, last)`` of an n-step motion command that lie between its ramps.
 
-    The rate limits ramp the twist up over ``ramp_s`` at the start; the motion's own plan ramps
-    it down over as long at its end (the drive's trapezoid; the turn's ``stop``). Between the two
+    The rate limits ramp the twist up over ``ramp_s`` at the start; with ``ramps_down`` the
+    command itself ramps it down over as long at its end (the drive's trapezoid). Between the two
     the command is steady and physics may take longer steps (``ControlLoop.step(steady=True)``):
     measured on assignment 2, stop, heading, grasp and localization errors stay as they were, while
     running every step at 60 Hz doubles the stop errors (the ramps are where the contacts need it).
     """
     ramp = math.ceil(ramp_s / dt_s)
-    return ramp, n - ramp
+    return ramp, n - ramp if ramps_down else n
