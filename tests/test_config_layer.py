@@ -61,6 +61,7 @@ def test_the_trace_writer_knows_every_image_format_the_config_allows():
         (lambda: SimConfig(physics_dt_s=-1.0), "sim.physics_dt_s"),
         (lambda: SimConfig(control_dt_s=1 / 70), "sim.control_dt_s"),  # not a whole number of physics steps
         (lambda: SimConfig(solver_iterations=2.0), "sim.solver_iterations"),
+        (lambda: SimConfig(steady_stride=3), "sim.steady_stride"),  # does not divide the 2 steps per control
         (lambda: BaseConfig(lyapunov_kp=float("nan")), "base.lyapunov_kp"),
         (lambda: BaseConfig(estimator_gain=0.0), "base.estimator_gain"),
         (lambda: VisionConfig(classifier="svm"), "vision.classifier"),

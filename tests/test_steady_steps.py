@@ -1,0 +1,62 @@
+"""Steady phases of a motion take longer physics steps; the clock still counts fixed steps."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pybullet as pb
+
+from legocli.config import Config
+from legocli.control.estimator import PoseEstimate
+from legocli.kinematics.names import CARRY_Q_RAD
+from legocli.mission.clock import ControlLoop
+from legocli.mission.drive import BaseDriver, _steady_window
+from legocli.sim.scene import Scene
+from legocli.sim.sensors import PoseSensor
+
+
+def _rig(stride: int):
+    cfg = Config()
+    cfg = cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=stride))
+    scene = Scene(cfg, [])
+    robot = scene.add_robot(0.0, 0.0, 0.0)
+    robot.reset_arm(CARRY_Q_RAD, 0.085)
+    scene.step(60)
+    sensor = PoseSensor(robot, np.random.default_rng(0), 0.0, 0.0)
+    return cfg, scene, ControlLoop(cfg, scene, sensor, PoseEstimate(0.0, 0.0, 0.0))
+
+
+def test_a_strided_step_advances_the_clock_by_the_same_fixed_steps():
+    cfg, scene, loop = _rig(2)
+    with scene:
+        calls = []
+        original = pb.stepSimulation
+        pb.stepSimulation = lambda **kw: calls.append(1) or original(**kw)
+        try:
+            loop.step(0.0, 0.0, steady=True)
+            assert (scene.steps, len(calls)) == (60 + 2, 1)
+            loop.step(0.0, 0.0)
+            assert (scene.steps, len(calls)) == (60 + 4, 3)
+        finally:
+            pb.stepSimulation = original
+        assert pb.getPhysicsEngineParameters(physicsClientId=scene.client)["fixedTimeStep"] == cfg.sim.physics_dt_s
+
+
+def test_a_drive_with_steady_steps_ends_where_one_with_every_step_does():
+    ends = []
+    for stride in (1, 2):
+        _, scene, loop = _rig(stride)
+        with scene:
+            driver = BaseDriver(loop, loop.cfg.base)
+            driver.move_to(1.5, 0.5, 0.3)
+            ends.append(loop.robot.true_base_pose())
+    (x1, y1, yaw1), (x2, y2, yaw2) = ends
+    assert abs(x1 - x2) < 0.005 and abs(y1 - y2) < 0.005 and abs(yaw1 - yaw2) < 0.005
+
+
+def test_the_steady_window_leaves_out_the_ramps():
+    assert _steady_window(100, 0.25, 1 / 60, ramps_down=True) == (15, 85)
+    assert _steady_window(100, 0.25, 1 / 60, ramps_down=False) == (15, 100)
+    first, last = _steady_window(10, 0.25, 1 / 60, ramps_down=True)
+    assert first >= last  # too short to have a steady part
