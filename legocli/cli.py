@@ -142,7 +142,7 @@ def run(
     from legocli.config.overrides import load_config
     from legocli.errors import OutputError
     from legocli.mission.outdir import check_writable_folder
-    from legocli.mission.outputs import command_line
+    from legocli.mission.outputs import command_line, process_started_s
     from legocli.mission.runner import load_inputs, make_config, prepare_out_dir, run_episode
     from legocli.mission.strategies import with_loaded_strategy
     from legocli.mission.watch import open_watch
@@ -170,7 +170,9 @@ def run(
         with console.status(f"assignment {assignment}, seed {seed}: simulating…"):
             try:
                 watching = {} if watch is None else {"watch": watch}  # a plain run calls it as it always has
-                summary = run_episode(cfg, inputs, out, command_line(), overrides, **watching)
+                summary = run_episode(
+                    cfg, inputs, out, command_line(), overrides, started_s=process_started_s(), **watching
+                )
             except OSError as err:
                 raise OutputError(f"--out {out}: cannot write the outputs ({err.strerror or err})") from None
     except LegoError as err:

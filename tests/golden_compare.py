@@ -16,7 +16,15 @@ import json
 import sys
 from pathlib import Path
 
-IGNORED_SUMMARY_KEYS = ("wall_time_s", "setup_wall_time_s", "real_time_factor", "command", "map")
+IGNORED_SUMMARY_KEYS = (
+    "wall_time_s",
+    "setup_wall_time_s",
+    "real_time_factor",
+    "total_wall_time_s",
+    "total_real_time_factor",
+    "command",
+    "map",
+)
 """Top-level summary.json keys that may differ: wall clock, the command line, the map's label."""
 
 

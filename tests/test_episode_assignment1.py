@@ -28,6 +28,9 @@ def test_episode_localizes_and_classifies_every_brick(tmp_path, seed):
         assert b["localization_error_m"] <= 0.010
         assert b["estimated_class"] == b["true_class"]
     assert summary["mission_time_s"] > 0 and summary["real_time_factor"] > 1
+    # The whole command (from its start to the outputs) takes longer than its setup and mission loop.
+    assert summary["total_wall_time_s"] > summary["setup_wall_time_s"] + summary["wall_time_s"]
+    assert summary["total_real_time_factor"] == summary["mission_time_s"] / summary["total_wall_time_s"]
     # The stop poses were corrected on arrival, so the upper camera looked at the area.
     for stop in summary["stops"]:
         assert stop["position_error_m"] < 0.1 and stop["heading_error_rad"] < 0.05

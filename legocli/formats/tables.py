@@ -42,9 +42,15 @@ def kpi_table(summary: dict) -> Table:
     table.add_row("", "bricks reported / in world", f"{summary['bricks_reported']} / {summary['bricks_in_world']}")
     table.add_row(
         "",
-        "wall time / real-time factor",
+        "wall time / real-time factor, mission loop",
         f"{summary['wall_time_s']:.2f} s / {summary['real_time_factor']:.0f}×",
     )
+    if "total_wall_time_s" in summary:  # summaries written before it existed lack it
+        table.add_row(
+            "",
+            "wall time / real-time factor, whole command",
+            f"{summary['total_wall_time_s']:.2f} s / {summary['total_real_time_factor']:.0f}×",
+        )
     table.add_row("", "status", "[green]done[/]" if summary["completed"] else "[red]incomplete[/]")
     return table
 

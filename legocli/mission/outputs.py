@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import sys
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,8 +17,20 @@ from legocli.formats.world import WorldSpec, save_world
 from legocli.mission.missions import get_mission
 from legocli.mission.results import EpisodeResult
 
-WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
-"""Fields of summary.json that depend on the machine, not on the seed and config."""
+WALL_CLOCK_FIELDS = (
+    "wall_time_s",
+    "setup_wall_time_s",
+    "real_time_factor",
+    "total_wall_time_s",
+    "total_real_time_factor",
+)
+"""Fields of summary.json that depend on the machine, not on the seed and config.
+
+``wall_time_s`` and ``real_time_factor`` count the mission loop only (simulated mission time over
+the loop's wall time); ``setup_wall_time_s`` is the scene's building before it;
+``total_wall_time_s`` runs from the command's start (the process's, for ``legocli run``; the
+episode's job, in a sweep) to the outputs written, and ``total_real_time_factor`` is the mission
+time over it: the figure a user waiting for the command sees."""
 
 
 def build_summary(
@@ -77,6 +91,31 @@ def write_run(out_dir: Path, result: EpisodeResult, world: WorldSpec, summary: d
     write_text_atomic(out_dir / "OUTPUT.txt", format_output(records, get_mission(result.assignment).output_format))
     save_world(out_dir / "world.json", world)
     write_json_atomic(out_dir / "summary.json", summary)
+
+
+def add_total_wall_time(summary: dict, started_s: float) -> None:
+    """Record ``total_wall_time_s`` (from ``started_s``, a :func:`time.perf_counter` value, to now) and its
+    real-time factor in ``summary``; called when everything but the run's folder is written."""
+    total = time.perf_counter() - started_s
+    summary["total_wall_time_s"] = total
+    summary["total_real_time_factor"] = summary["mission_time_s"] / total if total > 0 else 0.0
+
+
+def process_started_s() -> float:
+    """The :func:`time.perf_counter` value at this process's start.
+
+    Read from ``/proc/self/stat`` (its start in clock ticks since boot, 10 ms resolution on Linux),
+    so the interpreter's own start-up and the imports count; where there is no ``/proc``, the time
+    of the first call.
+    """
+    now = time.perf_counter()
+    try:
+        fields = Path("/proc/self/stat").read_text(encoding="ascii").rsplit(")", 1)[1].split()
+        started_since_boot_s = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22, starttime
+        age_s = time.clock_gettime(time.CLOCK_BOOTTIME) - started_since_boot_s
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - max(age_s, 0.0)
 
 
 def command_line() -> str:

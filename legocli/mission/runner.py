@@ -129,6 +129,7 @@ def run_episode(
     overrides: Mapping[str, Any] | None = None,
     cell: Mapping[str, Any] | None = None,
     watch=None,
+    started_s: float | None = None,
 ) -> dict:
     """Simulate one episode and write its folder; returns the summary (as in summary.json).
 
@@ -140,9 +141,15 @@ def run_episode(
         cell: a sweep cell's ``{"index", "overrides"}``, recorded when given.
         watch: a :class:`~legocli.mission.watch.Watch` (live server, window, pacing) or None; it
             observes the run, which gives the same outputs with it or without.
+        started_s: the :func:`time.perf_counter` value at the command's start, from which
+            ``total_wall_time_s`` counts (``legocli run`` gives its process's start); None: now.
     """
+    import time
+
     from legocli.mission.episode import Episode
-    from legocli.mission.outputs import build_summary, write_run
+    from legocli.mission.outputs import add_total_wall_time, build_summary, write_run
+
+    started_s = time.perf_counter() if started_s is None else started_s
 
     out_dir = Path(out_dir)
     recorders = []
@@ -186,5 +193,6 @@ def run_episode(
             rec.close()
     if recorders:
         os.replace(out_dir / f".{TRACE_NAME}.partial", out_dir / TRACE_NAME)
+    add_total_wall_time(summary, started_s)  # the trace holds no wall-clock field, so it is added last
     write_run(out_dir, result, inputs.world, summary)
     return summary

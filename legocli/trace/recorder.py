@@ -31,7 +31,13 @@ from legocli.trace.scene_entities import brick_frame, estimate_entity, map_entit
 from legocli.trace.state import JointTree, KinematicState, joint_frames
 from legocli.trace.writer import TraceWriter
 
-WALL_CLOCK_FIELDS = ("wall_time_s", "setup_wall_time_s", "real_time_factor")
+WALL_CLOCK_FIELDS = (
+    "wall_time_s",
+    "setup_wall_time_s",
+    "real_time_factor",
+    "total_wall_time_s",
+    "total_real_time_factor",
+)
 """Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
 SAMPLE_BATCH = 64
 """State samples buffered before they are converted and written together."""
