@@ -1,5 +1,12 @@
-"""The shipped CNN weights (classification/cnn.py): they load, classify stored crops right, bad files fail clearly."""
+"""The shipped CNN weights (classification/cnn.py): they load, classify stored crops right, bad files fail clearly.
 
+Also the numpy forward pass a run uses (classification/forward.py): it equals torch's network, its
+products are exact, and its probabilities are the same bits on any thread count and in any batch.
+"""
+
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +15,10 @@ import torch
 
 from legocli.catalog import NUM_CLASSES
 from legocli.errors import LegoError, WeightsError
+from legocli.perception.classification import torchfile
 from legocli.perception.classification.cnn import DEFAULT_WEIGHTS, CnnClassifier, save_weights
+from legocli.perception.classification.forward import exact_product, grid_bits, on_grid
+from legocli.perception.classification.layout import parameter_shapes
 from legocli.perception.classification.network import BrickCnn, parameter_count
 
 CROPS = Path(__file__).resolve().parent / "data" / "crops" / "crops.npz"
@@ -16,7 +26,6 @@ CROPS = Path(__file__).resolve().parent / "data" / "crops" / "crops.npz"
 
 @pytest.fixture(scope="module")
 def shipped():
-    torch.set_num_threads(1)
     return CnnClassifier.load()
 
 
@@ -80,3 +89,88 @@ def test_weights_of_another_network_are_refused(tmp_path):
     torch.save(payload, path)
     with pytest.raises(WeightsError, match="do not fit"):
         CnnClassifier.load(path)
+
+
+def test_the_reader_gives_what_torch_load_gives():
+    ours = torchfile.load(DEFAULT_WEIGHTS)
+    theirs = torch.load(DEFAULT_WEIGHTS, map_location="cpu", weights_only=True)
+    assert {k: v for k, v in ours.items() if k != "state_dict"} == {
+        k: v for k, v in theirs.items() if k != "state_dict"
+    }
+    assert list(ours["state_dict"]) == list(theirs["state_dict"])
+    for name, tensor in theirs["state_dict"].items():
+        mine = ours["state_dict"][name]
+        assert mine.dtype == tensor.numpy().dtype and np.array_equal(mine, tensor.numpy()), name
+
+
+def test_the_reader_runs_no_code_from_the_file(tmp_path):
+    path = tmp_path / "hostile.pt"
+    torch.save({"format": "legocli-brick-cnn", "payload": Path("/etc/passwd")}, path)
+    with pytest.raises(torchfile.TorchFileError, match="not allowed"):
+        torchfile.load(path)
+    with pytest.raises(WeightsError, match="cannot be read"):
+        CnnClassifier.load(path)
+
+
+def test_the_layout_names_every_parameter_of_the_torch_network():
+    assert {k: tuple(v.shape) for k, v in BrickCnn().state_dict().items()} == parameter_shapes()
+
+
+def test_numpy_forward_pass_equals_torch(shipped, stored):
+    model = BrickCnn().eval()
+    model.load_state_dict(torch.load(DEFAULT_WEIGHTS, weights_only=True)["state_dict"])
+    with torch.no_grad():
+        for side in (stored["side"], np.zeros_like(stored["side"])):
+            top_t, side_t = (torch.from_numpy(a).float() for a in (stored["crops"], side))
+            logits = model(top_t, side_t).double().numpy()
+            probabilities = torch.softmax(model(top_t, side_t).double(), dim=1).numpy()
+            assert np.abs(shipped.network.logits(stored["crops"], side) - logits).max() < 1e-4
+            assert np.abs(shipped.predict(stored["crops"], side) - probabilities).max() < 1e-6
+
+
+def test_products_of_grid_values_are_exact():
+    rng = np.random.default_rng(4)
+    terms = 3072
+    x_bits, w_bits = grid_bits(terms)
+    x = on_grid(rng.normal(size=(5, terms)) * 10.0 ** rng.integers(-3, 3, size=(5, 1)), x_bits)
+    w = on_grid(rng.normal(size=(1, terms, 7)), w_bits)[0]
+    x_step = np.ldexp(1.0, np.frexp(np.abs(x).max(axis=1))[1] - x_bits)[:, None]
+    w_step = np.ldexp(1.0, np.frexp(np.abs(w).max())[1] - w_bits)
+    x_int, w_int = (x / x_step).astype(np.int64), (w / w_step).astype(np.int64)
+    assert np.array_equal(x_int * x_step, x) and np.array_equal(w_int * w_step, w)
+    exact = (x_int @ w_int).astype(np.float64) * x_step * w_step  # integers below 2^52: exact as floats
+    assert np.array_equal(exact_product(x, w), exact)
+    assert np.array_equal(exact_product(x[:, ::-1], w[::-1]), exact)  # any order of the terms
+
+
+def test_a_crop_gets_the_same_bits_alone_and_in_a_batch(shipped, stored):
+    batch = shipped.predict(stored["crops"], stored["side"])
+    alone = np.concatenate([shipped.predict(c, s) for c, s in zip(stored["crops"], stored["side"], strict=True)])
+    assert np.array_equal(batch, alone)
+
+
+PROBE = """
+import hashlib, sys
+import cv2, numpy as np
+cv2.setNumThreads(int(sys.argv[1]))
+from legocli.perception.classification.cnn import CnnClassifier
+with np.load(sys.argv[2]) as data:
+    p = CnnClassifier.load().predict(data["crops"], data["side"])
+assert "torch" not in sys.modules, "predicting imported torch"
+print(hashlib.sha256(p.tobytes()).hexdigest())
+"""
+
+
+def test_probabilities_are_the_same_bits_on_any_thread_count_and_without_torch():
+    # A dask or ray worker runs with OPENBLAS_NUM_THREADS=1 / OMP_NUM_THREADS=1, a plain run without.
+    digests = set()
+    for env, cv_threads in (({}, 0), ({"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, 1), ({}, 4)):
+        done = subprocess.run(
+            [sys.executable, "-c", PROBE, str(cv_threads), str(CROPS)],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, **env},
+        )
+        digests.add(done.stdout.strip())
+    assert len(digests) == 1

@@ -70,13 +70,6 @@ class BrickOutcome:
     fused: tuple[float, ...] = ()
 
 
-def _one_thread() -> None:
-    """Worker initialiser: torch on one thread (the workers already share the cores)."""
-    import torch
-
-    torch.set_num_threads(1)
-
-
 def _config(weights: str | None, cfg: Config | None = None) -> Config:
     """The configuration of the evaluated looks: ``cfg`` (default: the defaults) with assignment 3,
     classifier ``fused`` and these weights."""
@@ -234,22 +227,15 @@ def evaluate(
         progress: called with each finished seed.
         cfg: the settings of :func:`evaluate_seed` (None: the defaults).
     """
-    import torch
-
     outcomes: list[BrickOutcome] = []
     if workers <= 1:
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)  # one brick at a time: more threads only cost
-        try:
-            for seed in seeds:
-                outcomes += evaluate_seed(seed, weights, map_path, cfg)
-                if progress:
-                    progress(seed)
-        finally:
-            torch.set_num_threads(threads)
+        for seed in seeds:
+            outcomes += evaluate_seed(seed, weights, map_path, cfg)
+            if progress:
+                progress(seed)
     else:
         context = get_context("spawn")
-        with ProcessPoolExecutor(workers, mp_context=context, initializer=_one_thread) as pool:
+        with ProcessPoolExecutor(workers, mp_context=context) as pool:
             futures = [pool.submit(evaluate_seed, seed, weights, map_path, cfg) for seed in seeds]
             for seed, future in zip(seeds, futures, strict=True):
                 outcomes += future.result()

@@ -12,7 +12,7 @@
 (:class:`legocli.mission.look.Eyes`) and the classifier evaluation (:mod:`legocli.learning.evaluate`)
 both call it, so the evaluation judges exactly what the robot runs. The poses given are the ones
 the robot ESTIMATES for its cameras (report ch. 5.1): estimation error shows up as localization
-error, as on a real robot. Arrays only, no simulator; torch is imported only when a CNN is loaded.
+error, as on a real robot. Arrays only, no simulator, no torch.
 """
 
 from __future__ import annotations
@@ -92,10 +92,9 @@ def check_classifier(mode: str) -> None:
 def load_models(cfg: Config) -> CnnClassifier | None:
     """Build, once per process, what :func:`perceive` needs: the top-view templates and the CNN.
 
-    The templates (~0.4 s) are cached by the geometric classifier; building them here keeps that
-    cost out of the first look. The CNN is loaded from ``cfg.vision.cnn_weights`` (the shipped
-    weights when None) unless the classifier is ``geometry``, and torch is set to one thread: a
-    look classifies a handful of bricks, for which more threads cost more than they give.
+    The templates are cached by the geometric classifier; building them here keeps that cost out of
+    the first look. The CNN is loaded from ``cfg.vision.cnn_weights`` (the shipped weights when None)
+    unless the classifier is ``geometry``; it runs in numpy, so no torch is imported.
 
     Returns:
         The CNN, or None with classifier ``geometry``.
@@ -108,11 +107,8 @@ def load_models(cfg: Config) -> CnnClassifier | None:
     all_templates()
     if cfg.vision.classifier == "geometry":
         return None
-    import torch
-
     from legocli.perception.classification.cnn import CnnClassifier
 
-    torch.set_num_threads(1)
     return CnnClassifier.load(cfg.vision.cnn_weights)
 
 

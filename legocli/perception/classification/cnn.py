@@ -1,7 +1,8 @@
 """Running the brick CNN: loading and saving weights, class probabilities of crops and detections.
 
-Weights file (``torch.save`` of a plain dict, read back with ``torch.load(..., weights_only=True)``,
-so loading runs no pickled code)::
+Weights file (``torch.save`` of a plain dict, read back without torch by
+:mod:`~legocli.perception.classification.torchfile`, which like ``torch.load(..., weights_only=True)``
+runs no pickled code)::
 
     {"format": "legocli-brick-cnn", "version": 1,
      "crop": {width_px, height_px, pixel_m, height_unit_m, channels},   # must match crops.py
@@ -9,22 +10,28 @@ so loading runs no pickled code)::
      "info": {...},                                                    # training record (JSON-like)
      "state_dict": {name: tensor}}
 
-The shipped weights are package data, :data:`DEFAULT_WEIGHTS`. Inference uses torch's current
-thread count; a mission running in a process pool should set ``torch.set_num_threads(1)``.
+The shipped weights are package data, :data:`DEFAULT_WEIGHTS`. Inference runs in numpy
+(:mod:`~legocli.perception.classification.forward`), with probabilities that are the same bit for bit
+on any thread count or sweep executor and equal torch's to ~1e-6; only :func:`save_weights` (training)
+imports torch.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
 from legocli.catalog import BRICKS, NUM_CLASSES
 from legocli.errors import WeightsError
+from legocli.perception.classification import torchfile
 from legocli.perception.classification.crops import CROP_SHAPE, SIDE_CROP_SHAPE, CameraView, crop_layout, detection_box
-from legocli.perception.classification.network import BrickCnn
+from legocli.perception.classification.forward import ExactBrickCnn, softmax
 from legocli.resources import CNN_WEIGHTS
+
+if TYPE_CHECKING:
+    from legocli.perception.classification.network import BrickCnn
 
 DEFAULT_WEIGHTS = CNN_WEIGHTS
 """The weights shipped with legocli (package data, see :mod:`legocli.resources`)."""
@@ -40,6 +47,8 @@ def save_weights(path: Path, model: BrickCnn, info: dict) -> None:
         model: the trained network.
         info: JSON-like record of how it was trained (settings, data, accuracy).
     """
+    import torch
+
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
         "format": FORMAT,
@@ -56,8 +65,8 @@ def _read(path: Path) -> dict:
     if not path.is_file():
         raise WeightsError(f"classifier weights not found: {path}")
     try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:  # torch raises many kinds (zip, unpickling, EOF) for a damaged file
+        payload = torchfile.load(path)
+    except (OSError, torchfile.TorchFileError) as err:
         raise WeightsError(f"classifier weights {path} cannot be read: {type(err).__name__}: {err}") from err
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise WeightsError(f"{path} is not a legocli brick CNN weights file")
@@ -72,13 +81,13 @@ class CnnClassifier:
     """The brick CNN with its weights, in eval mode.
 
     Args:
-        model: the network.
+        network: the network with its weights (numpy).
         info: the training record stored with the weights.
         path: where the weights came from.
     """
 
-    def __init__(self, model: BrickCnn, info: dict, path: Path) -> None:
-        self.model = model.eval()
+    def __init__(self, network: ExactBrickCnn, info: dict, path: Path) -> None:
+        self.network = network
         self.info = info
         self.path = path
 
@@ -91,14 +100,15 @@ class CnnClassifier:
         """
         path = Path(path) if path is not None else DEFAULT_WEIGHTS
         payload = _read(path)
-        model = BrickCnn()
+        state = payload.get("state_dict")
+        if not isinstance(state, dict):
+            raise WeightsError(f"{path}: weights do not fit the network: no state_dict")
         try:
-            model.load_state_dict(payload["state_dict"])
-        except (KeyError, RuntimeError, TypeError) as err:
+            network = ExactBrickCnn(state)
+        except (ValueError, TypeError) as err:
             raise WeightsError(f"{path}: weights do not fit the network: {err}") from err
-        return cls(model, payload.get("info", {}), path)
+        return cls(network, payload.get("info", {}), path)
 
-    @torch.no_grad()
     def predict(self, crops: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
         """Class probabilities of stored crops.
 
@@ -121,8 +131,7 @@ class CnnClassifier:
             raise ValueError(f"crops of shapes {top.shape} and {side.shape} do not fit the network")
         if top.shape[0] == 0:
             return np.zeros((0, NUM_CLASSES))
-        x_top, x_side = (torch.from_numpy(np.ascontiguousarray(a)).float() for a in (top, side))
-        return torch.softmax(self.model(x_top, x_side), dim=1).double().numpy()
+        return softmax(self.network.logits(top, side))
 
     def predict_detections(self, top_view: CameraView, detections, side_view: CameraView | None = None) -> np.ndarray:
         """Class probabilities (n, 11) of detections, from crops around their boxes.

@@ -12,7 +12,11 @@ Top branch: a 5x5 convolution with stride 2 (to 20 x 32), then 3x3 convolutions 
 (10 x 16, 5 x 8), each with batch norm and ReLU. Side branch: the same on 32 x 32 (16, 8, 4).
 Both maps are flattened (position matters: where the slope is with respect to the studs) and go
 through two linear layers. About 270 k parameters, ~1.1 MB of float32 weights. Output: logits of
-the 11 classes.
+the 11 classes. The layers, widths and parameter names are data in
+:mod:`~legocli.perception.classification.layout`.
+
+This torch module is what training fits (:mod:`legocli.learning.train`); a run classifies with the
+same network in numpy (:mod:`~legocli.perception.classification.forward`), so it never imports torch.
 """
 
 from __future__ import annotations
@@ -21,26 +25,36 @@ import torch
 from torch import nn
 
 from legocli.catalog import NUM_CLASSES
-from legocli.perception.classification.crops import CROP_HEIGHT_PX, CROP_WIDTH_PX, HEIGHT_UNIT_M, SIDE_CROP_PX
+from legocli.perception.classification.crops import HEIGHT_UNIT_M
+from legocli.perception.classification.layout import (
+    DROPOUT,
+    HEIGHT_SCALE_M,
+    HIDDEN,
+    INPUT_CHANNELS,
+    LUMA,
+    SIDE_FEATURES,
+    SIDE_LAYERS,
+    TOP_FEATURES,
+    TOP_LAYERS,
+)
 
-HEIGHT_SCALE_M = 0.06
-"""Height giving 1.0 in the height channel, metres."""
-TOP_WIDTHS = (16, 32, 64, 64)
-"""Output channels of the top branch's four convolutions."""
-SIDE_WIDTHS = (16, 32, 32)
-"""Output channels of the side branch's three convolutions."""
-HIDDEN = 64
-"""Width of the hidden linear layer."""
-LUMA = (0.299, 0.587, 0.114)
-"""ITU-R BT.601 luma weights of red, green and blue."""
 
-
-def _conv(c_in: int, c_out: int, kernel: int, stride: int = 1) -> list[nn.Module]:
-    return [
-        nn.Conv2d(c_in, c_out, kernel, stride=stride, padding=kernel // 2, bias=False),
-        nn.BatchNorm2d(c_out),
-        nn.ReLU(inplace=True),
-    ]
+def _branch(layers) -> nn.Sequential:
+    """The modules of a branch of :mod:`~legocli.perception.classification.layout`, then a flatten."""
+    modules: list[nn.Module] = []
+    channels = INPUT_CHANNELS
+    for layer in layers:
+        if layer[0] == "pool":
+            modules.append(nn.MaxPool2d(2))
+            continue
+        _, width, kernel, stride = layer
+        modules += [
+            nn.Conv2d(channels, width, kernel, stride=stride, padding=kernel // 2, bias=False),
+            nn.BatchNorm2d(width),
+            nn.ReLU(inplace=True),
+        ]
+        channels = width
+    return nn.Sequential(*modules, nn.Flatten())
 
 
 class BrickCnn(nn.Module):
@@ -48,31 +62,12 @@ class BrickCnn(nn.Module):
 
     def __init__(self) -> None:
         super().__init__()
-        t1, t2, t3, t4 = TOP_WIDTHS
-        self.top = nn.Sequential(
-            *_conv(2, t1, 5, stride=2),
-            *_conv(t1, t2, 3),
-            nn.MaxPool2d(2),
-            *_conv(t2, t3, 3),
-            nn.MaxPool2d(2),
-            *_conv(t3, t4, 3),
-            nn.Flatten(),
-        )
-        s1, s2, s3 = SIDE_WIDTHS
-        self.side = nn.Sequential(
-            *_conv(2, s1, 5, stride=2),
-            *_conv(s1, s2, 3),
-            nn.MaxPool2d(2),
-            *_conv(s2, s3, 3),
-            nn.MaxPool2d(2),
-            nn.Flatten(),
-        )
-        top_features = t4 * (CROP_HEIGHT_PX // 8) * (CROP_WIDTH_PX // 8)
-        side_features = s3 * (SIDE_CROP_PX // 8) ** 2
+        self.top = _branch(TOP_LAYERS)
+        self.side = _branch(SIDE_LAYERS)
         self.head = nn.Sequential(
-            nn.Linear(top_features + side_features, HIDDEN),
+            nn.Linear(TOP_FEATURES + SIDE_FEATURES, HIDDEN),
             nn.ReLU(inplace=True),
-            nn.Dropout(0.2),
+            nn.Dropout(DROPOUT),
             nn.Linear(HIDDEN, NUM_CLASSES),
         )
         self.register_buffer("luma", torch.tensor(LUMA).view(1, 3, 1, 1), persistent=False)
