@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 
 from legocli.assets.brick_mesh import collision_points_m, visual_mesh
-from legocli.assets.mesh import mass_properties
+from legocli.assets.mesh import TriangleMesh, mass_properties
 from legocli.catalog import BRICK_MASS_KG, BRICKS, BrickClass
 from legocli.geometry.transforms import rot_x, rot_y, rot_z
 
@@ -71,9 +71,15 @@ def pose_of_rotation(R_world_brick: np.ndarray) -> str:
 
 
 @cache
+def _visual_mesh(index: int) -> TriangleMesh:
+    """The visual mesh of class ``index``, built once (every resting orientation of a class reads it)."""
+    return visual_mesh(BRICKS[index])
+
+
+@cache
 def centre_of_mass_m(index: int) -> np.ndarray:
     """Centre of mass of a class in its brick frame, metres (as in its URDF)."""
-    com, _ = mass_properties(visual_mesh(BRICKS[index]), BRICK_MASS_KG)
+    com, _ = mass_properties(_visual_mesh(index), BRICK_MASS_KG)
     return com
 
 
@@ -193,30 +199,36 @@ class Template:
 
 
 def _rasterise_top(vertices_m: np.ndarray, triangles: np.ndarray, origin: np.ndarray, shape) -> np.ndarray:
-    """Height of the highest upward-facing triangle over every grid cell centre (0 where none)."""
+    """Height of the highest upward-facing triangle over every grid cell centre (0 where none).
+
+    Every (triangle, cell of its bounding box) pair is one element of flat arrays, so the whole mesh
+    is rasterised by a few array operations; the arithmetic per pair is that of a loop over the
+    triangles, and a maximum does not depend on the order it is taken in.
+    """
     top = np.zeros(shape)
     tri = vertices_m[triangles]
     normal_z = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])[:, 2]
-    for (a, b, c), nz in zip(tri, normal_z, strict=True):
-        if nz <= 1e-12:
-            continue  # walls and downward faces are never the first surface seen from above
-        lo = np.floor((np.minimum(np.minimum(a, b), c)[:2] - origin) / CELL_M).astype(int)
-        hi = np.ceil((np.maximum(np.maximum(a, b), c)[:2] - origin) / CELL_M).astype(int)
-        lo = np.maximum(lo, 0)
-        hi = np.minimum(hi, np.array(shape) - 1)
-        if np.any(hi < lo):
-            continue
-        iu, iv = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1), indexing="ij")
-        pu = origin[0] + iu * CELL_M
-        pv = origin[1] + iv * CELL_M
-        # Barycentric coordinates in the xy projection; a small tolerance closes seams between triangles.
-        d = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1])
-        w0 = ((b[1] - c[1]) * (pu - c[0]) + (c[0] - b[0]) * (pv - c[1])) / d
-        w1 = ((c[1] - a[1]) * (pu - c[0]) + (a[0] - c[0]) * (pv - c[1])) / d
-        w2 = 1.0 - w0 - w1
-        inside = (w0 >= -1e-6) & (w1 >= -1e-6) & (w2 >= -1e-6)
-        z = w0 * a[2] + w1 * b[2] + w2 * c[2]
-        top[iu[inside], iv[inside]] = np.maximum(top[iu[inside], iv[inside]], z[inside])
+    tri = tri[normal_z > 1e-12]  # walls and downward faces are never the first surface seen from above
+    lo = np.maximum(np.floor((tri[:, :, :2].min(axis=1) - origin) / CELL_M).astype(int), 0)
+    hi = np.minimum(np.ceil((tri[:, :, :2].max(axis=1) - origin) / CELL_M).astype(int), np.array(shape) - 1)
+    n_u, n_v = np.maximum(hi - lo + 1, 0).T
+    counts = n_u * n_v
+    owner = np.repeat(np.arange(len(tri)), counts)  # the triangle of each pair
+    k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)  # the pair's cell in its box
+    iu = lo[owner, 0] + k // n_v[owner]
+    iv = lo[owner, 1] + k % n_v[owner]
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = (tri[:, corner].T for corner in range(3))
+    # Barycentric coordinates in the xy projection; a small tolerance closes seams between triangles.
+    # The factors of each triangle are computed once and gathered: the same values as per pair.
+    d = (b1 - c1) * (a0 - c0) + (c0 - b0) * (a1 - c1)
+    du = (origin[0] + iu * CELL_M) - c0[owner]
+    dv = (origin[1] + iv * CELL_M) - c1[owner]
+    w0 = ((b1 - c1)[owner] * du + (c0 - b0)[owner] * dv) / d[owner]
+    w1 = ((c1 - a1)[owner] * du + (a0 - c0)[owner] * dv) / d[owner]
+    w2 = 1.0 - w0 - w1
+    inside = (w0 >= -1e-6) & (w1 >= -1e-6) & (w2 >= -1e-6)
+    z = w0 * a2[owner] + w1 * b2[owner] + w2 * c2[owner]
+    np.maximum.at(top, (iu[inside], iv[inside]), z[inside])
     return top
 
 
@@ -243,7 +255,7 @@ def _spans(mask: np.ndarray, origin: np.ndarray, half: np.ndarray) -> dict:
 
 def _build(b: BrickClass, rest: str) -> Template:
     R_rest = rest_rotation(b, rest)
-    mesh = visual_mesh(b)
+    mesh = _visual_mesh(b.index)
     posed = mesh.vertices_m @ R_rest.T
     floor_z = float((collision_points_m(b) @ R_rest.T)[:, 2].min())
     lo, hi = posed[:, :2].min(axis=0), posed[:, :2].max(axis=0)
