@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -66,6 +67,12 @@ class BrickSamples:
     ray_directions: np.ndarray = field(repr=False)
     ray_height_m: np.ndarray = field(repr=False)
 
+    @cached_property
+    def hit_and_missed_xy_m(self) -> tuple[np.ndarray, np.ndarray]:
+        """World x and y (N + M,) of ``xy_m`` then ``missed_xy_m``, for one template lookup of both."""
+        both = np.concatenate([self.xy_m, self.missed_xy_m])
+        return np.ascontiguousarray(both[:, 0]), np.ascontiguousarray(both[:, 1])
+
 
 @dataclass(frozen=True)
 class Placement:
@@ -86,6 +93,15 @@ class Placement:
         c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
         d = np.asarray(xy_m, dtype=np.float64) - np.asarray(self.centre_xy_m)
         return np.stack([d[:, 0] * c + d[:, 1] * s, -d[:, 0] * s + d[:, 1] * c], axis=-1)
+
+    def to_local_xy(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+        """World x and y (N,) to template-frame (u, v) (N, 2), metres: :meth:`to_local` of columns."""
+        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        dx, dy = x_m - self.centre_xy_m[0], y_m - self.centre_xy_m[1]
+        out = np.empty((dx.shape[0], 2))
+        out[:, 0] = dx * c + dy * s
+        out[:, 1] = -dx * s + dy * c
+        return out
 
     def to_world(self, uv_m: tuple[float, float]) -> tuple[float, float]:
         """Template-frame (u, v) to world xy, metres."""
@@ -110,28 +126,29 @@ def huber(residual: np.ndarray) -> np.ndarray:
     return np.where(residual < HUBER_K, residual**2, 2.0 * HUBER_K * residual - HUBER_K**2)
 
 
-def _height_bounds(placement: Placement, xy_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _height_bounds(placement: Placement, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The placed template's lowest and highest plausible heights at world points (0 off its grid)."""
     heights = placement.template.heights
     c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
-    dx = xy_m[:, 0] - placement.centre_xy_m[0]
-    dy = xy_m[:, 1] - placement.centre_xy_m[1]
+    dx = x_m - placement.centre_xy_m[0]
+    dy = y_m - placement.centre_xy_m[1]
     n_u, n_v = heights.top_m.shape
     iu = np.rint((dx * c + dy * s - heights.origin_uv_m[0]) / CELL_M).astype(np.int64)
     iv = np.rint((-dx * s + dy * c - heights.origin_uv_m[1]) / CELL_M).astype(np.int64)
-    on = (iu >= 0) & (iu < n_u) & (iv >= 0) & (iv < n_v)
-    flat = np.where(on, iu * n_v + iv, 0)
-    return np.where(on, heights.low_m.ravel()[flat], 0.0), np.where(on, heights.high_m.ravel()[flat], 0.0)
+    # Off the grid is the zero border (np.minimum/np.maximum: np.clip's overhead is 4x theirs here).
+    flat = (np.minimum(np.maximum(iu, -1), n_u) + 1) * (n_v + 2) + (np.minimum(np.maximum(iv, -1), n_v) + 1)
+    low, high = heights.bordered_bounds
+    return low.take(flat), high.take(flat)
 
 
 def surface_chi2(placement: Placement, samples: BrickSamples) -> float:
     """Misfit of the measured points and floor rays to a placed template's surface, dimensionless."""
-    low, high = _height_bounds(placement, samples.xy_m)
-    residual = np.maximum(np.maximum(low - samples.height_m, samples.height_m - high), 0.0)
+    n = samples.xy_m.shape[0]
+    low, high = _height_bounds(placement, *samples.hit_and_missed_xy_m)
+    residual = np.maximum(np.maximum(low[:n] - samples.height_m, samples.height_m - high[:n]), 0.0)
     loss = float(huber(residual / SURFACE_SIGMA_M).sum())
     if samples.missed_xy_m.shape[0]:
-        floor_low, _ = _height_bounds(placement, samples.missed_xy_m)
-        loss += float(huber(floor_low / SURFACE_SIGMA_M).sum())
+        loss += float(huber(low[n:] / SURFACE_SIGMA_M).sum())
     return loss * samples.spacing_m**2 / CORRELATION_AREA_M2
 
 

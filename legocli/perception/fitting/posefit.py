@@ -38,8 +38,8 @@ NEAR_PITCHES = 4.0
 """Points farther inside the box than this (in pixel spacings) do not bear on a side."""
 
 
-def _side_points(local: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float):
-    """Points of ``local`` within the side's spans and near the side.
+def _side_mask(local: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float) -> np.ndarray:
+    """Which points of ``local`` lie within the side's spans and near the side.
 
     Span ends at a corner of the box are trimmed by :data:`CORNER_PITCHES` pixels, ends inside
     the side (where the outline leaves it) by one.
@@ -52,7 +52,7 @@ def _side_points(local: np.ndarray, half: np.ndarray, axis: int, sign: float, sp
         hi_trim = CORNER_PITCHES * spacing_m if hi >= corner else spacing_m
         if hi - hi_trim > lo + lo_trim:
             within |= (other > lo + lo_trim) & (other < hi - hi_trim)
-    return local[within & (sign * local[:, axis] > half[axis] - NEAR_PITCHES * spacing_m)]
+    return within & (sign * local[:, axis] > half[axis] - NEAR_PITCHES * spacing_m)
 
 
 def _outward(points: np.ndarray, axis: int, sign: float, cos_d: np.ndarray, sin_d: np.ndarray) -> np.ndarray:
@@ -88,15 +88,16 @@ def fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
 
 
 def _bounds(sides, deltas: np.ndarray) -> dict:
-    """Per side, the outermost inside and innermost outside coordinate at each rotation."""
+    """Per side, the outermost inside and innermost outside coordinate at each rotation.
+
+    ``sides`` maps a side to its points, the inside ones first, and how many are inside.
+    """
     cos_d, sin_d = np.cos(deltas)[:, None], np.sin(deltas)[:, None]
-    return {
-        key: (
-            _outward(pin, key[0], key[1], cos_d, sin_d).max(axis=1),
-            _outward(pout, key[0], key[1], cos_d, sin_d).min(axis=1),
-        )
-        for key, (pin, pout) in sides.items()
-    }
+    out = {}
+    for key, (points, n_inside) in sides.items():
+        outward = _outward(points, key[0], key[1], cos_d, sin_d)
+        out[key] = (outward[:, :n_inside].max(axis=1), outward[:, n_inside:].min(axis=1))
+    return out
 
 
 def _worst_slack(bounds: dict, half: np.ndarray) -> np.ndarray:
@@ -130,15 +131,20 @@ def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
     """
     template = placement.template
     half = np.array([template.size_long_m, template.size_short_m]) / 2
-    inside = placement.to_local(samples.xy_m)
-    missed = samples.missed_xy_m if template.walls_reach_floor else samples.missed_xy_m[samples.missed_at_top]
-    outside = placement.to_local(missed) if missed.shape[0] else np.empty((0, 2))
+    # The brick's points, then the floor rays' that bound it from outside, in the template frame.
+    x_m, y_m = samples.hit_and_missed_xy_m
+    n_inside = samples.xy_m.shape[0]
+    if not template.walls_reach_floor:
+        keep = np.concatenate([np.ones(n_inside, dtype=bool), samples.missed_at_top])
+        x_m, y_m = x_m[keep], y_m[keep]
+    local = placement.to_local_xy(x_m, y_m)
+    inside = local[:n_inside]
     sides = {}
     for (axis, sign), spans in template.spans_m.items():
-        pin = _side_points(inside, half, axis, sign, spans, samples.spacing_m)
-        pout = _side_points(outside, half, axis, sign, spans, samples.spacing_m)
-        if pin.shape[0] and pout.shape[0]:
-            sides[(axis, sign)] = (pin, pout)
+        near = _side_mask(local, half, axis, sign, spans, samples.spacing_m)
+        n_in = int(np.count_nonzero(near[:n_inside]))
+        if 0 < n_in < np.count_nonzero(near):
+            sides[(axis, sign)] = (local[near], n_in)
     if len(sides) < 2:
         return placement
     coarse = np.arange(-SEARCH_RAD, SEARCH_RAD + COARSE_STEP_RAD / 2, COARSE_STEP_RAD)

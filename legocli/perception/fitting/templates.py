@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import cv2
 import numpy as np
@@ -141,6 +141,12 @@ class HeightMap:
         iv = np.floor((uv_m[:, 1] - self.origin_uv_m[1]) / CELL_M + 0.5).astype(np.int64)
         on = (iu >= 0) & (iu < self.top_m.shape[0]) & (iv >= 0) & (iv < self.top_m.shape[1])
         return np.clip(iu, 0, self.top_m.shape[0] - 1), np.clip(iv, 0, self.top_m.shape[1] - 1), on
+
+    @cached_property
+    def bordered_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``low_m`` and ``high_m`` in a border of zero cells (off the grid is floor), flattened: cell
+        [i, j] is at ``(i + 1) * (n_v + 2) + j + 1``, so indices clipped to [-1, n] need no test."""
+        return tuple(np.pad(a, 1).ravel() for a in (self.low_m, self.high_m))
 
 
 @dataclass(frozen=True, eq=False)
