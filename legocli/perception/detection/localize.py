@@ -137,8 +137,9 @@ def _profile(along: np.ndarray, height: np.ndarray, half_length_m: float) -> Hei
         if h.size == 0:
             continue
         positions.append(float((edges[k] + edges[k + 1]) / 2))
-        lows.append(float(np.percentile(h, LOW_PERCENTILE)))
-        highs.append(float(np.percentile(h, HIGH_PERCENTILE)))
+        low, high = np.percentile(h, (LOW_PERCENTILE, HIGH_PERCENTILE))  # one call: half the overhead
+        lows.append(float(low))
+        highs.append(float(high))
         counts.append(int(h.size))
     return HeightProfile(tuple(positions), tuple(lows), tuple(highs), tuple(counts))
 

@@ -43,6 +43,21 @@ def _world_triangles(placement: Placement, floor_z_m: float) -> np.ndarray:
     return placement.template.triangles_m @ R.T + np.array([*placement.centre_xy_m, floor_z_m])
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (M, 3) arrays: :func:`numpy.cross`'s operations, in its order and output
+    layout (so the products below see the same operands), without its generic set-up (~30 us a call)."""
+    out = np.empty((a.shape[0], 3))
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    np.multiply(a1, b2, out=out[:, 0])
+    out[:, 0] -= a2 * b1
+    np.multiply(a2, b0, out=out[:, 1])
+    out[:, 1] -= a0 * b2
+    np.multiply(a0, b1, out=out[:, 2])
+    out[:, 2] -= a1 * b0
+    return out
+
+
 def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
     """Height above the floor where each of the samples' rays first meets the placed brick (0: floor).
 
@@ -58,22 +73,32 @@ def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
     rays = samples.ray_directions
     e1 = tri[:, 1] - tri[:, 0]
     e2 = tri[:, 2] - tri[:, 0]
-    normal = np.cross(e1, e2)
+    normal = _cross(e1, e2)
     # Only faces turned towards the camera can be the first hit on a closed mesh.
     facing = normal @ rays.mean(axis=0) < 0.0
     e1, e2, normal = e1[facing], e2[facing], normal[facing]
     tvec = origin - tri[facing, 0]
     # Moeller-Trumbore with the per-ray triple products rewritten as dot products of the ray with
-    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product.
-    det = -(rays @ normal.T)
-    qvec = np.cross(tvec, e1)
+    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product. The (rays x
+    # triangles) arrays are updated in place: fewer temporaries, the same values.
+    det = rays @ normal.T
+    np.negative(det, out=det)
+    qvec = _cross(tvec, e1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / det
-        u = (rays @ np.cross(e2, tvec).T) * inv
-        v = (rays @ qvec.T) * inv
+        inv = np.divide(1.0, det)
+        u = rays @ _cross(e2, tvec).T
+        u *= inv
+        v = rays @ qvec.T
+        v *= inv
         lam = (e2 * qvec).sum(axis=1)[None, :] * inv
-        hit = (np.abs(det) > 1e-15) & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (lam > 0.0)
-    lam = np.where(hit, lam, np.inf).min(axis=1)
+        hit = np.abs(det) > 1e-15
+        hit &= u >= 0.0
+        hit &= v >= 0.0
+        u += v
+        hit &= u <= 1.0
+        hit &= lam > 0.0
+    np.copyto(lam, np.inf, where=~hit)
+    lam = lam.min(axis=1)
     z = origin[2] + lam * rays[:, 2]
     return np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
 
