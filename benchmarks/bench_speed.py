@@ -1,6 +1,6 @@
 """Speed of the default run against bare physics of the same simulated time (issue 17).
 
-Usage: python benchmarks/bench_speed.py [--repeats 3] [--a1-repeats 3] [--sweep] [--core N]
+Usage: python benchmarks/bench_speed.py [--repeats 3] [--a1-repeats 3] [--sweep] [--sweep-seeds 50] [--core N]
 
 Prints, measured in one invocation with the run and the reference pinned to one core:
 
@@ -15,7 +15,11 @@ Prints, measured in one invocation with the run and the reference pinned to one 
 3. their ratio (target <= 1.0) and the whole-process real-time factor (target >= 100);
 4. assignment 1's episode / bare-stepping ratio, from ``bench_episode_overhead.py`` (target <= 1.3);
 5. with ``--sweep`` only (it is long): ``legocli sweep --assignment 3 --seeds 50`` wall time on two
-   cores (target <= 90 s).
+   cores (target <= 90 s); ``--sweep-seeds`` runs fewer seeds, to check that it works.
+
+Beside 1, the run's own ``summary.json`` figures are printed: ``total_real_time_factor`` (from the
+process's start to the outputs written: 1 without the interpreter's exit) and the mission loop's
+``real_time_factor``.
 
 The run and the reference alternate, so both see the same load on a shared machine; the ratios are
 taken per pair and their median printed. CPU-time ratios are printed beside the wall-time ones: on
@@ -159,13 +163,13 @@ def assignment1_ratio(repeats: int) -> str:
     return "\n".join("    " + line for line in lines)
 
 
-def sweep_wall_s(cores: set[int]) -> float:
-    """Wall time of the 50-seed assignment 3 sweep on the given cores, two jobs."""
+def sweep_wall_s(cores: set[int], seeds: int = 50) -> float:
+    """Wall time of the assignment 3 sweep of ``seeds`` seeds on the given cores, two jobs."""
     os.sched_setaffinity(0, cores)
     with tempfile.TemporaryDirectory(prefix="bench-speed-sweep-") as tmp:
         t0 = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "legocli", "sweep", "--assignment", "3", "--seeds", "50", "--jobs", "2"]
+            [sys.executable, "-m", "legocli", "sweep", "--assignment", "3", "--seeds", str(seeds), "--jobs", "2"]
             + ["--out", str(Path(tmp) / "sweep"), "--quiet"],
             check=True,
             cwd=tmp,
@@ -178,6 +182,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="runs (and references) to take the median of")
     ap.add_argument("--a1-repeats", type=int, default=3, help="repeats of bench_episode_overhead.py (0: skip)")
     ap.add_argument("--sweep", action="store_true", help="also time the 50-seed assignment 3 sweep (long)")
+    ap.add_argument("--sweep-seeds", type=int, default=50, help="seeds of that sweep (50: the figure of issue 17)")
     ap.add_argument("--core", type=int, default=None, help="the core to pin to (default: the lowest allowed)")
     args = ap.parse_args()
     cores = os.sched_getaffinity(0)
@@ -185,7 +190,7 @@ def main() -> None:
     os.sched_setaffinity(0, {core})
     load = os.getloadavg()
     print(f"pinned to core {core}; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
-    walls, cpus, ref_walls, ref_cpus, mission_rtfs = [], [], [], [], []
+    walls, cpus, ref_walls, ref_cpus, mission_rtfs, total_rtfs = [], [], [], [], [], []
     with tempfile.TemporaryDirectory(prefix="bench-speed-") as tmp:
         out_dir = Path(tmp) / "run"
         for _ in range(args.repeats):
@@ -197,6 +202,7 @@ def main() -> None:
             ref_walls.append(ref_wall)
             ref_cpus.append(ref_cpu)
             mission_rtfs.append(float(summary["real_time_factor"]))
+            total_rtfs.append(float(summary.get("total_real_time_factor", math.nan)))
     med = statistics.median
     ratio = [w / r for w, r in zip(walls, ref_walls, strict=True)]
     ratio_cpu = [w / r for w, r in zip(cpus, ref_cpus, strict=True)]
@@ -207,14 +213,20 @@ def main() -> None:
     print(f"3. run / reference               wall {med(ratio):7.2f}     CPU {med(ratio_cpu):7.2f}    (target <= 1.0)")
     print(
         f"   real-time factor, whole process  wall {mission_s / med(walls):5.1f}     CPU {mission_s / med(cpus):5.1f}"
-        f"    (target >= 100; summary.json's mission-loop figure: {med(mission_rtfs):.1f})"
+        f"    (target >= 100)"
+    )
+    print(
+        f"   summary.json: total_real_time_factor {med(total_rtfs):.1f} (process start to outputs written), "
+        f"real_time_factor {med(mission_rtfs):.1f} (mission loop only)"
     )
     if args.a1_repeats > 0:
         print("4. assignment 1, bench_episode_overhead.py (target ratio episode/bare <= 1.3):")
         print(assignment1_ratio(args.a1_repeats))
     if args.sweep:
         two = set(sorted(cores)[:2])
-        print(f"5. legocli sweep --assignment 3 --seeds 50, 2 jobs: wall {sweep_wall_s(two):.1f} s  (target <= 90 s)")
+        n = args.sweep_seeds
+        target = "(target <= 90 s)" if n == 50 else "(the target, <= 90 s, is for 50 seeds)"
+        print(f"5. legocli sweep --assignment 3 --seeds {n}, 2 jobs: wall {sweep_wall_s(two, n):.1f} s  {target}")
 
 
 if __name__ == "__main__":
