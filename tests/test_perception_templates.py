@@ -11,7 +11,8 @@ from legocli.geometry.transforms import rot_x, rot_y, rot_z
 from legocli.perception.fitting.footprint import candidate_boxes
 from legocli.perception.fitting.match import BrickSamples, Placement, surface_chi2
 from legocli.perception.fitting.posefit import fit_placement
-from legocli.perception.fitting.templates import CELL_M, all_templates, pose_of_rotation, rest_rotation, template
+from legocli.perception.fitting.template_cache import all_templates
+from legocli.perception.fitting.templates import CELL_M, pose_of_rotation, rest_rotation, template
 from legocli.perception.fitting.verify import cast_heights
 
 SPACING_M = 0.002

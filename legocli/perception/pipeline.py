@@ -30,7 +30,7 @@ from legocli.perception.classification.crops import CameraView
 from legocli.perception.classification.fusion import MODES, class_probabilities
 from legocli.perception.classification.geometric import Classification, classify_geometry
 from legocli.perception.detection.localize import Detection, detect_bricks
-from legocli.perception.fitting.templates import all_templates
+from legocli.perception.fitting.template_cache import all_templates
 
 if TYPE_CHECKING:
     from legocli.perception.classification.cnn import CnnClassifier
@@ -92,9 +92,10 @@ def check_classifier(mode: str) -> None:
 def load_models(cfg: Config) -> CnnClassifier | None:
     """Build, once per process, what :func:`perceive` needs: the top-view templates and the CNN.
 
-    The templates are cached by the geometric classifier; building them here keeps that cost out of
-    the first look. The CNN is loaded from ``cfg.vision.cnn_weights`` (the shipped weights when None)
-    unless the classifier is ``geometry``; it runs in numpy, so no torch is imported.
+    The templates are read from their cache file or built here (see
+    :mod:`~legocli.perception.fitting.template_cache`), which keeps that cost out of the first look.
+    The CNN is loaded from ``cfg.vision.cnn_weights`` (the shipped weights when None) unless the
+    classifier is ``geometry``; it runs in numpy, so no torch is imported.
 
     Returns:
         The CNN, or None with classifier ``geometry``.

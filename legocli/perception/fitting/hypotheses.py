@@ -21,7 +21,8 @@ from legocli.catalog import NUM_CLASSES
 from legocli.perception.fitting.footprint import Footprint, candidate_boxes
 from legocli.perception.fitting.match import BrickSamples, Placement, placement_chi2, shape_chi2, surface_chi2
 from legocli.perception.fitting.posefit import fit_placement
-from legocli.perception.fitting.templates import Template, all_templates
+from legocli.perception.fitting.template_cache import all_templates
+from legocli.perception.fitting.templates import Template
 
 ONE_BRICK_CHI2 = 20.0
 """Misfit up to which a blob is taken for one brick of a template (as ``Classification.plausible``)."""

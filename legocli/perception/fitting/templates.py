@@ -313,9 +313,9 @@ def template(index: int, rest: str) -> Template:
     return _build(BRICKS[index], rest)
 
 
-@cache
-def all_templates() -> tuple[Template, ...]:
-    """Every class in every resting orientation, except exact repeats.
+def build_all_templates() -> tuple[Template, ...]:
+    """Every class in every resting orientation, except exact repeats (built here; a run reads them
+    through :func:`legocli.perception.fitting.template_cache.all_templates`, which keeps them on disk).
 
     A class symmetric about its x-z plane (no slope, or a slope at both ends) looks the same lying
     on either long face, so only ``lying_px`` is kept for it.
