@@ -1,7 +1,8 @@
 """Cost of classifying one brick with the brick CNN on one core: crops and network.
 
-Usage: ``python benchmarks/bench_cnn_inference.py [--repeats N] [--weights PATH]``. With torch
-limited to one thread, times (median and 95th percentile over ``--repeats`` runs):
+Usage: ``python benchmarks/bench_cnn_inference.py [--repeats N] [--weights PATH]``. Times of the
+run's forward pass (numpy, exact products: :mod:`legocli.perception.classification.forward`; no
+torch), median and 95th percentile over ``--repeats`` runs, wall and CPU:
 
 * turning both images of a look into height maps (once per look, whatever the number of bricks);
 * cutting the top crop (upper camera) and the side crop (lower camera) of one brick;
@@ -18,7 +19,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from legocli.config import CamerasConfig
 from legocli.learning.scenes import T_base_camera, camera_pose
@@ -30,14 +30,15 @@ CROPS = Path(__file__).resolve().parent.parent / "tests" / "data" / "crops" / "c
 TARGET_MS = 5.0
 
 
-def _times_ms(fn, repeats: int) -> np.ndarray:
+def _times_ms(fn, repeats: int) -> tuple[np.ndarray, np.ndarray]:
+    """Wall and CPU times (ms) of ``repeats`` calls."""
     fn()  # warm-up: first calls allocate
-    out = np.empty(repeats)
+    wall, cpu = np.empty(repeats), np.empty(repeats)
     for k in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        out[k] = (time.perf_counter() - t0) * 1e3
-    return out
+        wall[k], cpu[k] = (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
+    return wall, cpu
 
 
 def _blank_view(camera, mount: str) -> CameraView:
@@ -54,7 +55,6 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=500)
     parser.add_argument("--weights", type=Path, default=None)
     args = parser.parse_args()
-    torch.set_num_threads(1)
     cameras = CamerasConfig()
     upper, lower = _blank_view(cameras.upper, "upper"), _blank_view(cameras.lower, "lower")
     centre = (0.92, 0.03)
@@ -67,18 +67,19 @@ def main() -> None:
         _blank_view(cameras.upper, "upper")
         _blank_view(cameras.lower, "lower")
 
+    batch = _times_ms(lambda: classifier.predict(batch_top, batch_side), args.repeats)
     rows = [
         ("height maps, per look", _times_ms(look, max(10, args.repeats // 10))),
         ("crops (top + side)", _times_ms(lambda: (upper.top_crop(centre, 0.3), lower.side_crop(centre)), args.repeats)),
         ("network, 1 brick", _times_ms(lambda: classifier.predict(top[:1], side[:1]), args.repeats)),
-        (
-            "network, batch of 4, per brick",
-            _times_ms(lambda: classifier.predict(batch_top, batch_side), args.repeats) / 4,
-        ),
+        ("network, batch of 4, per brick", (batch[0] / 4, batch[1] / 4)),
     ]
-    for name, t in rows:
-        print(f"{name:32s} median {np.median(t):6.3f} ms   p95 {np.percentile(t, 95):6.3f} ms")
-    total = np.median(rows[1][1]) + np.median(rows[2][1])
+    for name, (wall, cpu) in rows:
+        print(
+            f"{name:32s} wall median {np.median(wall):6.3f} ms  p95 {np.percentile(wall, 95):6.3f} ms"
+            f"   CPU median {np.median(cpu):6.3f} ms"
+        )
+    total = np.median(rows[1][1][0]) + np.median(rows[2][1][0])
     verdict = "within" if total <= TARGET_MS else "OVER"
     print(f"one brick, crops + network: {total:.3f} ms (median) on one thread, {verdict} the {TARGET_MS:g} ms target")
 
