@@ -174,3 +174,15 @@ def test_probabilities_are_the_same_bits_on_any_thread_count_and_without_torch()
         )
         digests.add(done.stdout.strip())
     assert len(digests) == 1
+
+
+def test_a_run_loads_its_models_without_torch():
+    code = (
+        "import sys\n"
+        "import legocli.mission.episode, legocli.mission.runner\n"
+        "from legocli.config import Config\n"
+        "from legocli.perception.pipeline import load_models\n"
+        "assert load_models(Config()) is not None\n"
+        "assert 'torch' not in sys.modules, 'a run imported torch'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, env={**os.environ, "LEGOCLI_CACHE_DIR": "off"})

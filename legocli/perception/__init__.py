@@ -1,4 +1,4 @@
-"""Perception on arrays only (NumPy, OpenCV, torch for the CNN; no simulator).
+"""Perception on arrays only (NumPy, OpenCV; the CNN runs in numpy, torch only trains it; no simulator).
 
 Where to look:
 
