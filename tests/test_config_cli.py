@@ -53,7 +53,7 @@ def captured(monkeypatch):
         seen["cfg"] = cfg
         return SimpleNamespace(seed=seed, map_path="maps/assignment1.txt", world=SimpleNamespace(bricks=()))
 
-    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None, started_s=None):
         seen.update(cfg=cfg, overrides=overrides)
         return {"completed": True, "success": True}
 

@@ -77,7 +77,7 @@ def captured(monkeypatch):
     def load_inputs(cfg, seed, map_path=None, world_path=None):
         return SimpleNamespace(seed=seed, map_path="maps/assignment3.txt")
 
-    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None, started_s=None):
         seen["cfg"] = cfg
         seen["overrides"] = overrides
         return {"completed": True, "success": True}

@@ -62,7 +62,7 @@ def sandbox(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(worldgen, "generate_world", lambda assignment, *args: _world(assignment))
 
-    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None, started_s=None):
         summary = fake_summary(SeedJob(inputs.seed, cfg.mission.assignment, {}, None, inputs.map_path, None, command))
         summary.update(config=cfg.to_dict(), map=inputs.map_path, assignment=cfg.mission.assignment)
         Path(out_dir).mkdir(parents=True, exist_ok=True)

@@ -154,7 +154,7 @@ def stub_run(monkeypatch):
     def load_inputs(cfg, seed, map_path=None, world_path=None):
         return SimpleNamespace(seed=seed, map_path=MAP)
 
-    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, cell=None, started_s=None):
         calls.append(out_dir)
         _write_run(Path(out_dir), RunIdentity(cfg.mission.assignment, inputs.seed, MAP, cfg.to_dict()))
         return {"completed": True, "success": True}
@@ -206,7 +206,7 @@ def test_cli_refuses_an_out_folder_inside_a_file(stub_run, tmp_path):
 def test_cli_turns_a_write_failure_into_one_line(monkeypatch, tmp_path):
     monkeypatch.setattr(runner, "load_inputs", lambda *a: SimpleNamespace(seed=0, map_path=MAP))
 
-    def full_disk(*args):
+    def full_disk(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(runner, "run_episode", full_disk)

@@ -86,7 +86,7 @@ def no_simulation(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(worldgen, "generate_world", lambda a, seed, spec, text, cfg: _world(a, spec.path))
 
-    def run_episode(cfg, inputs, out_dir, command, overrides=None):
+    def run_episode(cfg, inputs, out_dir, command, overrides=None, started_s=None):
         summary = {"completed": True, "success": True, "assignment": cfg.mission.assignment, "seed": inputs.seed}
         summary.update(map=inputs.map_path, config=cfg.to_dict())
         Path(out_dir).mkdir(parents=True, exist_ok=True)
