@@ -33,26 +33,25 @@ import pybullet as pb
 from legocli.mission.episode import Episode
 from legocli.mission.outputs import build_summary
 from legocli.mission.runner import load_inputs, make_config
-from legocli.sim.grasp import Grasp
+from legocli.sim.gripper import FrictionGrasp
 
 _grasp_offsets: list[tuple[float, float]] = []
-_original_attach = Grasp.attach
+_original_attach = FrictionGrasp._attach
 
 
-def _recording_attach(self: Grasp) -> bool:
-    """Grasp.attach, also noting where the brick sits relative to the TCP (benchmark only)."""
-    attached = _original_attach(self)
-    if attached:
+def _recording_attach(self: FrictionGrasp, body: int, opening_m: float) -> None:
+    """FrictionGrasp._attach, also noting where the brick sits relative to the TCP (benchmark only)."""
+    _original_attach(self, body, opening_m)
+    if self.held is not None:
         T_world_tcp = self.robot.T_world_link("tcp_link")
         position, _ = pb.getBasePositionAndOrientation(self.held, physicsClientId=self.client)
         aabb_lo, aabb_hi = pb.getAABB(self.held, -1, physicsClientId=self.client)
         centre = 0.5 * (np.asarray(aabb_lo) + np.asarray(aabb_hi))
         local = T_world_tcp[:3, :3].T @ (centre - T_world_tcp[:3, 3])
         _grasp_offsets.append((float(math.hypot(local[0], local[1])), float(local[2])))
-    return attached
 
 
-Grasp.attach = _recording_attach
+FrictionGrasp._attach = _recording_attach
 
 
 def _stats(values, scale: float = 1.0, unit: str = "") -> str:

@@ -77,9 +77,9 @@ def test_flags_are_the_base_that_files_and_sets_change(captured, tmp_path):
     out = ["--out", str(tmp_path / "o")]
     assert _invoke("run", "-q", "--strategy", "plan", "--set", "mission.strategy=greedy", *out).exit_code == 0
     assert captured["cfg"].mission.strategy == "greedy"
-    assert _invoke("run", "-q", "--faults", "default", "--set", "faults.nudge_probability=0", *out).exit_code == 0
+    assert _invoke("run", "-q", "--faults", "default", "--set", "faults.nudge_per_s=0", *out).exit_code == 0
     faults = captured["cfg"].faults
-    assert faults.nudge_probability == 0.0 and faults.grasp_slip_per_s == FAULT_PROFILES["default"].grasp_slip_per_s
+    assert faults.nudge_per_s == 0.0 and faults.grasp_slip_per_s == FAULT_PROFILES["default"].grasp_slip_per_s
     assert _invoke("run", "-q", "--classifier", "cnn", *out).exit_code == 0
     assert captured["cfg"].vision.classifier == "cnn" and captured["overrides"] == {}
 

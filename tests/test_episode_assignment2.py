@@ -30,7 +30,7 @@ class ContactWatch:
     """Checks PyBullet contacts at every control step of the mission (attached to the rig when it is ready)."""
 
     def __call__(self, rig):
-        self.rig, self.scene, self.grasp = rig, rig.scene, rig.grasp
+        self.rig, self.scene, self.grasp = rig, rig.scene, rig.grip
         c = self.scene.client
         # A probe of the base's body box that collides with nothing: distance queries only.
         shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=BODY_BOX_HALF_M, physicsClientId=c)

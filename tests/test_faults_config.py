@@ -33,7 +33,13 @@ def test_the_default_profile_has_every_kind_of_fault():
     assert f.wheel_friction_scale_min < 1 and f.wheel_friction_change_interval_s > 0
     assert f.pose_bias_xy_m > 0 and f.pose_noise_xy_m > 0
     assert f.camera_noise_sigma > 0 and f.blur_kernel_px > 1 and f.light_colour_range > 0 and f.light_gradient > 0
-    assert 0 < f.grasp_slip_per_s < 1 and 0 < f.nudge_probability < 1 and f.nudge_distance_m > 0
+    assert (
+        0 < f.grasp_slip_per_s < 1
+        and f.nudge_per_s > 0
+        and f.early_release_per_s > 0
+        and f.camera_dropout_per_s > 0
+        and f.nudge_distance_m > 0
+    )
 
 
 def test_unknown_profile_lists_the_known_ones():
@@ -45,7 +51,7 @@ def test_unknown_profile_lists_the_known_ones():
     "bad",
     [
         {"grasp_slip_per_s": 1.0},
-        {"nudge_probability": -0.1},
+        {"nudge_per_s": -0.1},
         {"pose_bias_xy_m": float("nan")},
         {"camera_noise_sigma": float("inf")},
         {"wheel_friction_scale_min": 0.0},

@@ -1,7 +1,9 @@
-"""FaultInjector (sim/faults.py) and Grasp.drop in PyBullet: each fault, its record, its determinism."""
+"""FaultInjector (sim/faults.py) in PyBullet: wheel, pose and camera faults, their records, their determinism.
+
+The faults at random times (nudges, slips, early releases, outages) are tested in test_fault_schedule.py.
+"""
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pybullet as pb
@@ -11,7 +13,6 @@ from legocli.config import FAULT_PROFILES, Config, FaultConfig
 from legocli.formats.world import BrickPlacement
 from legocli.kinematics.names import CARRY_Q_RAD
 from legocli.sim.faults import FAULT_KINDS, FaultInjector
-from legocli.sim.grasp import Grasp
 from legocli.sim.scene import Scene
 
 WHITE = (1.0, 1.0, 1.0, 1.0)
@@ -29,14 +30,9 @@ def _scene(bricks_xy=((2.0, 0.0), (2.06, 0.12))):
     return scene, robot
 
 
-def _injector(faults, seed=0, grasp=None, bricks_xy=((2.0, 0.0), (2.06, 0.12))):
+def _injector(faults, seed=0, bricks_xy=((2.0, 0.0), (2.06, 0.12))):
     scene, robot = _scene(bricks_xy)
-    return FaultInjector(scene, robot, faults, np.random.default_rng(seed), grasp), scene, robot
-
-
-def _pose(scene, body):
-    pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=scene.client)
-    return np.array(pos), np.array(orn)
+    return FaultInjector(scene, robot, faults, np.random.default_rng(seed)), scene, robot
 
 
 def test_no_faults_changes_nothing_and_records_nothing():
@@ -48,9 +44,6 @@ def test_no_faults_changes_nothing_and_records_nothing():
         rgb, depth = np.zeros((8, 8, 3), np.uint8), np.ones((8, 8), np.float32)
         out_rgb, out_depth = inj.perturb_image(rgb, depth)
         assert out_rgb is rgb and out_depth is depth
-        before = _pose(scene, scene.brick_bodies[0])
-        assert not inj.nudge_brick(scene.brick_bodies[0])
-        assert np.array_equal(_pose(scene, scene.brick_bodies[0])[0], before[0])
         assert inj.records == [] and inj.counts() == dict.fromkeys(FAULT_KINDS, 0)
 
 
@@ -111,133 +104,3 @@ def test_camera_faults_degrade_images_deterministically():
     assert not np.array_equal(rgb_a, rgb) and rgb[0, 0, 0] == 0  # the input is left alone
     assert rec_a.kind == "camera" and rec_a.time_s == 1.5 and f"blur {DEFAULT.blur_kernel_px} px" in rec_a.detail
     assert float((depth_a - depth).std()) == pytest.approx(DEFAULT.depth_noise_m, rel=0.1)
-
-
-def test_nudge_moves_the_brick_by_its_distance_and_overlaps_nothing():
-    faults = FaultConfig(nudge_probability=0.999, nudge_distance_m=0.04, nudge_yaw_rad=0.3)
-    inj, scene, _ = _injector(faults, seed=3)
-    with scene:
-        body = inj.nearest_brick((2.01, 0.0))
-        assert body == scene.brick_bodies[0]
-        before, orn0 = _pose(scene, body)
-        assert inj.nudge_brick_near((2.01, 0.0))
-        after, orn1 = _pose(scene, body)
-        assert math.hypot(*(after - before)[:2]) == pytest.approx(0.04, abs=1e-9)
-        assert after[2] == pytest.approx(before[2])
-        turn = abs(2 * math.atan2(orn1[2], orn1[3]) - 2 * math.atan2(orn0[2], orn0[3]))
-        assert turn <= 0.3 + 1e-6
-        assert not pb.getClosestPoints(body, scene.brick_bodies[1], 0.0, physicsClientId=scene.client)
-        assert inj.records[-1].kind == "brick_nudge" and "brick 0 (class 0)" in inj.records[-1].detail
-
-
-def test_nudge_happens_with_its_probability_and_never_into_a_neighbour():
-    faults = FaultConfig(nudge_probability=0.3, nudge_distance_m=0.05)
-    # Two bricks 6 cm apart: half the directions would push one into the other.
-    inj, scene, _ = _injector(faults, seed=11, bricks_xy=((2.0, 0.0), (2.0, 0.06)))
-    with scene:
-        a, b = scene.brick_bodies
-        moved = 0
-        for _ in range(200):
-            moved += inj.nudge_brick(a)
-            assert not pb.getClosestPoints(a, b, 0.0, physicsClientId=scene.client)
-        assert 40 <= moved <= 80
-
-
-def test_nudge_is_deterministic():
-    finals = []
-    for _ in range(2):
-        inj, scene, _ = _injector(DEFAULT, seed=5)
-        with scene:
-            for _ in range(20):
-                inj.nudge_brick(scene.brick_bodies[0])
-            finals.append((_pose(scene, scene.brick_bodies[0])[0].tolist(), [r.detail for r in inj.records]))
-    assert finals[0] == finals[1]
-
-
-def _held_brick(faults, seed):
-    """An injector with a real grasp holding brick 0 at the carry pose (the attach contact is faked)."""
-    scene, robot = _scene(((2.0, 0.0),))
-    body = scene.brick_bodies[0]
-    tcp = robot.T_world_link("tcp_link")[:3, 3]
-    pb.resetBasePositionAndOrientation(body, tcp.tolist(), [0, 0, 0, 1], physicsClientId=scene.client)
-    grasp = Grasp(robot, [body])
-    grasp.touching_both_fingers = lambda: body
-    assert grasp.attach()
-    return FaultInjector(scene, robot, faults, np.random.default_rng(seed), grasp), scene, grasp, body
-
-
-def test_grasp_slip_drops_the_brick_which_falls_and_collides_again():
-    inj, scene, grasp, body = _held_brick(FaultConfig(grasp_slip_per_s=0.5), seed=0)
-    with scene:
-        z0 = _pose(scene, body)[0][2]
-        for k in range(1, 20 * 60):
-            scene.step(2)
-            inj.on_control_step(k / 60)
-            if grasp.slipped():
-                break
-        assert grasp.slipped() and grasp.held == body
-        assert [r.kind for r in inj.records] == ["grasp_slip"] and "brick 0" in inj.records[0].detail
-        for k in range(120):
-            scene.step(2)
-            inj.on_control_step(20 + k / 60)
-        assert _pose(scene, body)[0][2] < z0 - 0.3  # it fell
-        assert grasp._falling is None  # clear of the fingers: collisions are back
-        assert grasp.release() == body and grasp.held is None and not grasp.slipped()
-        assert grasp.drop() is None
-
-
-class _FakeGrasp:
-    """Holds a brick until dropped; picks it up again on ``regrip``. No physics."""
-
-    def __init__(self):
-        self.held, self.dropped = 1, False
-
-    def slipped(self):
-        return self.dropped
-
-    def drop(self):
-        self.dropped = True
-        return self.held
-
-    def update(self):
-        pass
-
-    def regrip(self, body):
-        self.held, self.dropped = body, False
-
-
-def test_grasp_slip_time_follows_its_rate():
-    # p = 0.5 per second: the carrying time until a slip is exponential with mean 1 / ln 2 s.
-    fake = _FakeGrasp()
-    inj, scene, _ = _injector(FaultConfig(grasp_slip_per_s=0.5), seed=1, grasp=fake)
-    with scene:
-        times, t = [], 0.0
-        for carry in range(400):
-            fake.regrip(100 + carry)  # a new brick: a new carry
-            inj.on_control_step(t)
-            start = t
-            while not fake.slipped():
-                t += 1 / 60
-                inj.on_control_step(t)
-            times.append(t - start)
-        assert np.mean(times) == pytest.approx(1 / math.log(2), rel=0.12)
-        assert np.mean(np.array(times) <= 1.0 + 1e-9) == pytest.approx(0.5, abs=0.07)
-        assert inj.counts()["grasp_slip"] == 400
-
-
-def test_no_slip_without_the_fault_and_the_same_slip_twice_with_it():
-    inj, scene, grasp, _ = _held_brick(FaultConfig(), seed=0)
-    with scene:
-        for k in range(1, 600):
-            inj.on_control_step(k / 60)
-        assert not grasp.slipped() and inj.records == []
-    slips = []
-    for _ in range(2):
-        inj, scene, grasp, _ = _held_brick(replace(DEFAULT, grasp_slip_per_s=0.3), seed=9)
-        with scene:
-            for k in range(1, 60 * 60):
-                inj.on_control_step(k / 60)
-                if grasp.slipped():
-                    break
-            slips.append(inj.summary())
-    assert slips[0] == slips[1] and slips[0][-1]["kind"] == "grasp_slip"

@@ -117,6 +117,9 @@ class MissionConfig:
         obstacle_area_margin_m: an area as an obstacle of the base: its radius plus this margin.
         slip_fall_ahead_m: a brick slipped out on the way is looked for this far ahead of the base.
         slip_settle_time_s: standing time after a slip, for the fallen brick to come to rest.
+        search_looks: [looks] viewpoints at most from which a brick that got away is searched for.
+        search_turn_rad: searching, the base also looks this far to either side of the point.
+        camera_wait_s: how long a camera that delivers no image is waited for before a look.
     """
 
     assignment: Literal[1, 2, 3] = 3
@@ -136,6 +139,10 @@ class MissionConfig:
     # It falls from the carry pose over the base's front, the base still braking.
     slip_fall_ahead_m: float = 0.5
     slip_settle_time_s: NonNegative = 1.0
+    search_looks: Count = 4
+    search_turn_rad: NonNegative = 0.6
+    # Outages last 0.5-1.5 s (default profile), 1-3 s (harsh): wait past the longest.
+    camera_wait_s: NonNegative = 5.0
 
     def __post_init__(self) -> None:
         check_section(self, "mission")

@@ -9,7 +9,9 @@ That is the one way a failure is told: a task's state and outcome, never an exce
 returned on the side.
 
 Storing checks every drop with the upper camera; a brick seen beside its basket is picked up and
-dropped again in one bounded loop (at most ``mission.max_drop_attempts`` drops).
+dropped again in one bounded loop (at most ``mission.max_drop_attempts`` drops). A brick not where
+it was expected is searched for from a few viewpoints (:func:`legocli.mission.search.search`);
+every decision about the gripper reads only its own signals (``rig.gripper``).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from legocli.mission.look import LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import GraspPlan, pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport
 from legocli.mission.rig import Rig
+from legocli.mission.search import fresh_look, fresh_upper_depth, nearest, search
 from legocli.mission.task import FAILED, HELD, SEEN, SLIPPED, STORED, BrickTask
 from legocli.perception.dropcheck import check_drop
 from legocli.planning.turn_drive_turn import stop_pose_facing
@@ -116,8 +119,8 @@ class BrickHandler:
     def _look(self, est_pose: tuple[float, float, float]) -> LookResult:
         # The lower camera only for the CNN: nobody else looks at it. Never for an observer (the
         # trace, a live view): a render and its camera faults' random draws would change the run.
-        lower = self.cfg.vision.classifier != "geometry"
-        return self.rig.eyes.look(self.rig.scene, est_pose, self.rig.faults.perturb_image, lower)
+        # A frame without data (a camera outage) is taken again, after re-localizing.
+        return fresh_look(self.rig, self.log, est_pose, self.cfg.vision.classifier != "geometry")
 
     def _second_look(self, area: int, target: tuple[float, float, float], look: LookResult) -> LookResult:
         """Look again from a turned viewpoint at the bricks whose class is in doubt, and combine.
@@ -165,7 +168,7 @@ class BrickHandler:
                 return
             slips += 1
             if slips >= MAX_CARRY_SLIPS:
-                self.rig.grasp.release()
+                self.rig.arm.set_gripper(GRIPPER_MAX_OPENING_M)
                 self.fail(task, "slipped out of the gripper twice while carrying")
                 return
             self.recover(task)
@@ -181,12 +184,11 @@ class BrickHandler:
         xy = task.last_seen_xy_m
         if not within_reach(self.rig, xy):
             approach_point(self.rig, xy, cfg.arm.pick_distance_m)
-        rig.faults.nudge_brick_near(xy)
-        if not self._relook(task, match_class):
-            self.fail(task, "not seen again where it was before picking")
+        if not self._relook(task, match_class) and not self._search_again(task, match_class):
+            self.fail(task, "not seen again where it was before picking, nor found around it")
             return
         area, cls = rep.area, rep.estimated_class
-        picked = pick(rig.arm, rig.grasp, rig.estimated_pose(), self._grasp_plan(task))
+        picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), self._grasp_plan(task))
         attempts, arm_time = 1, picked.duration_s
         while not picked.success and attempts < cfg.arm.max_pick_attempts:
             # Bounded retry: re-localize (the base may have crept), look again (the miss may have
@@ -196,7 +198,7 @@ class BrickHandler:
             if not self._relook(task, match_class):
                 self.fail(task, f"not seen again after a failed grasp ({picked.reason})")
                 return
-            picked = pick(rig.arm, rig.grasp, rig.estimated_pose(), self._grasp_plan(task))
+            picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), self._grasp_plan(task))
             attempts += 1
             arm_time += picked.duration_s
         if not picked.success:
@@ -223,18 +225,16 @@ class BrickHandler:
         while True:
             if approach and not self.carrying(task, to_basket):
                 return
-            if rig.grasp.slipped():
+            if rig.gripper.reading().lost:
                 task.state = SLIPPED
                 return
-            est = rig.estimated_pose()
-            before_m, _ = rig.eyes.upper_depth(rig.scene, est, rig.faults.perturb_image)
-            release_xy = rig.faults.release_point(basket_xy, est[:2])
-            stored = store(rig.arm, rig.grasp, est, basket_xy, cfg.baskets, release_xy)
+            before_m, _ = fresh_upper_depth(rig, self.log)
+            stored = store(rig.arm, rig.estimated_pose(), basket_xy, cfg.baskets)
             if not stored.success:
                 self.fail(task, f"store failed: {stored.reason}")
                 return
             task.drops += 1
-            after_m, T_world_upper_est = rig.eyes.upper_depth(rig.scene, rig.estimated_pose(), rig.faults.perturb_image)
+            after_m, T_world_upper_est = fresh_upper_depth(rig, self.log)
             v = cfg.vision
             check = check_drop(
                 before_m,
@@ -253,8 +253,12 @@ class BrickHandler:
                 return
             task.state = SEEN
             if check.landed == "not_seen":
-                self.fail(task, "dropped, but not seen in its basket or beside it")
-                return
+                # It left the fingers on the way over, or bounced out of the view: search around.
+                self._pick_up_missed(task, basket_xy, basket_xy, "dropped; not seen in its basket nor found near it")
+                if not task.holding:
+                    return
+                approach = not within_reach(self.rig, basket_xy)
+                continue
             x, y = check.outside_xy_world_m
             self.log.event(
                 "missed", f"class {rep.estimated_class} landed beside its basket near ({x:.3f}, {y:.3f})", rep.area
@@ -262,7 +266,7 @@ class BrickHandler:
             if task.drops >= cfg.mission.max_drop_attempts:
                 self.fail(task, f"landed beside its basket {task.drops} time(s)")
                 return
-            self._pick_up_missed(task, (x, y), basket_xy)
+            self._pick_up_missed(task, (x, y), basket_xy, "landed beside its basket; not found there")
             if not task.holding:
                 return
             approach = not within_reach(self.rig, basket_xy)
@@ -276,7 +280,6 @@ class BrickHandler:
         """
         rig, m = self.rig, self.cfg.mission
         rep = task.report
-        rig.grasp.release()
         rig.arm.set_gripper(GRIPPER_MAX_OPENING_M)
         self.log.event("slipped", f"class {rep.estimated_class} slipped out of the gripper; looking for it", rep.area)
         rig.loop.hold(m.slip_settle_time_s)  # let it come to rest
@@ -309,7 +312,7 @@ class BrickHandler:
         self.log.fail(reason, task.report.area)
 
     # --- helpers -------------------------------------------------------------------------------
-    def _pick_up_missed(self, task: BrickTask, near_xy: tuple[float, float], basket_xy) -> None:
+    def _pick_up_missed(self, task: BrickTask, near_xy: tuple[float, float], basket_xy, not_found: str) -> None:
         """A brick that landed beside its basket: find it near where the drop check saw it, pick it up."""
         half = self.cfg.baskets.outer_half_size_m
         look = self._look(self.rig.estimated_pose())
@@ -319,7 +322,7 @@ class BrickHandler:
             task,
             near_xy,
             look,
-            "landed beside its basket; not found there",
+            not_found,
             accept=lambda s: max(abs(s.xy_world_m[0] - basket_xy[0]), abs(s.xy_world_m[1] - basket_xy[1])) > half,
             match_class=False,
         )
@@ -328,12 +331,26 @@ class BrickHandler:
         """Pick a lost brick up again: the detection of ``look`` nearest ``near_xy`` within
         ``mission.slip_search_m`` that ``accept`` takes; fails with reason ``not_found`` when none is."""
         radius = self.cfg.mission.slip_search_m
-        found = [s for s in look.seen if math.dist(s.xy_world_m, near_xy) < radius and accept(s)]
-        if not found:
-            self.fail(task, not_found)
+        found = nearest(look, near_xy, radius, accept)
+        if found is None:
+            found = search(self.rig, self.log, self._look, near_xy, radius, accept)
+        if found is None:
+            looks = self.cfg.mission.search_looks
+            self.fail(task, f"{not_found} (searched from {looks} more viewpoint(s))")
             return
-        task.view = min(found, key=lambda s: math.dist(s.xy_world_m, near_xy))
+        task.view = found
         self.pick(task, match_class)
+
+    def _search_again(self, task: BrickTask, match_class: bool) -> bool:
+        """A brick not seen again where it was before picking: search around it; the task's view
+        is the detection found, if any."""
+        cls = task.report.estimated_class
+        ok = lambda s: s.class_index == cls or not match_class  # noqa: E731
+        task.view = search(self.rig, self.log, self._look, task.last_seen_xy_m, self.cfg.mission.relook_radius_m, ok)
+        if task.view is not None and not within_reach(self.rig, task.view.xy_world_m):
+            approach_point(self.rig, task.view.xy_world_m, self.cfg.arm.pick_distance_m)
+            return self._relook(task, match_class)
+        return task.view is not None
 
     def _relook(self, task: BrickTask, match_class: bool = True) -> bool:
         """Look again at a brick about to be picked; the grasp is planned from this view.

@@ -1,10 +1,13 @@
 """Collecting a brick and storing it (report ch. 3, "procedure for collecting a brick").
 
 Pick: open the gripper to the brick's width plus a margin; move above the brick with the gripper
-aligned to its long side; descend straight down; close; once both fingers touch it, the brick is
-attached ("dynamic linking", §3.2); lift vertically first (so neighbours are not hit), then fold
-to the carry pose. Store: above the basket, open, detach, back to carry: the brick falls into the
-basket under physics. Grip width and heights come from the ESTIMATED class and pose only.
+aligned to its long side; descend straight down; close to narrower than the brick; once the
+gripper reports an object held (its fingers stalled on it, squeezing at their force limit), lift
+vertically first (so neighbours are not hit), then fold to the carry pose. The fingers keep
+squeezing while carrying, so the gripper can tell when the brick leaves them. Store: above the
+basket, open, back to carry: the brick falls into the basket under physics. Grip width and heights
+come from the ESTIMATED class and pose only; whether a brick is held, only from the gripper's
+signals (:class:`legocli.sim.gripper.GripperSensor`).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from legocli.catalog import brick
 from legocli.config import ArmConfig, BasketConfig
 from legocli.geometry.transforms import apply, invert, se3_from_se2
 from legocli.mission.arm import GRIPPER_MAX_OPENING_M, ArmDriver
-from legocli.sim.grasp import Grasp
+from legocli.sim.gripper import GripperSensor
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,12 @@ def _to_base(T_world_base: np.ndarray, xy_world_m, z_m: float) -> np.ndarray:
     return apply(invert(T_world_base), np.array([xy_world_m[0], xy_world_m[1], z_m]))
 
 
-def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], plan: GraspPlan) -> ArmOutcome:
+GRIP_CONFIRM_READINGS = 4
+"""Readings in a row the gripper must report an object held before the arm lifts: at the first
+touch the fingers are still centring the brick between them."""
+
+
+def pick(arm: ArmDriver, gripper: GripperSensor, est_pose: tuple[float, float, float], plan: GraspPlan) -> ArmOutcome:
     """Run the four steps of the report to collect a brick; True when it is held."""
     cfg = arm.cfg
     t0 = arm.loop.mission_time_s
@@ -106,7 +114,7 @@ def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], pla
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution at the grasp height")
     arm.set_gripper(plan.width_m - cfg.grip_squeeze_m)
-    held = _grip(arm, grasp, plan)
+    held = _grip(arm, gripper)
     if not held:
         # Open before leaving, so a missed brick is not dragged along.
         arm.set_gripper(min(GRIPPER_MAX_OPENING_M, plan.width_m + 2 * cfg.grip_margin_m))
@@ -115,53 +123,43 @@ def pick(arm: ArmDriver, grasp: Grasp, est_pose: tuple[float, float, float], pla
     arm.carry(free=True)
     if not held:
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "fingers closed on nothing")
+    if gripper.reading().lost:
+        arm.set_gripper(GRIPPER_MAX_OPENING_M)
+        return ArmOutcome(False, arm.loop.mission_time_s - t0, "the brick left the fingers while lifting")
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
 
 
-def _grip(arm: ArmDriver, grasp: Grasp, plan: GraspPlan) -> bool:
-    """Wait for the fingers to stall on the brick: the gripper's "object detected" signal.
+def _grip(arm: ArmDriver, gripper: GripperSensor) -> bool:
+    """Wait for the gripper's "object detected": the fingers stalled short of their target.
 
     The force-limited fingers were commanded well narrower than the brick; stalling short of that
-    target (as a Robotiq reports from its motor) means they closed on something, reaching it means
-    they missed. Only then is the brick attached (the simulator's part: whatever both fingers
-    touch), and the fingers are held where they stalled.
+    target while pushing at their force limit (as a Robotiq reports from its motor) means they
+    closed on something, reaching it means they missed. The command stays: the fingers keep
+    squeezing the brick while it is carried.
     """
-    cfg = arm.cfg
-    target = arm.opening_m
-    for _ in range(cfg.grip_settle_steps + 1):
-        opening = arm.robot.finger_opening_m()
-        if opening >= target + cfg.grip_detect_tolerance_m and grasp.touching_both_fingers() is not None:
-            if grasp.attach():
-                arm.opening_m = opening
-                return True
+    in_a_row = 0
+    for _ in range(arm.cfg.grip_settle_steps + 1):
+        in_a_row = in_a_row + 1 if gripper.reading().holding else 0
+        if in_a_row >= GRIP_CONFIRM_READINGS:
+            return True
         arm.hold(1)
     return False
 
 
-def store(
-    arm: ArmDriver,
-    grasp: Grasp,
-    est_pose: tuple[float, float, float],
-    basket_xy_m,
-    baskets: BasketConfig,
-    release_xy_m=None,
-) -> ArmOutcome:
-    """Bring the held brick over the basket, open, detach, and fold back to carry.
+def store(arm: ArmDriver, est_pose: tuple[float, float, float], basket_xy_m, baskets: BasketConfig) -> ArmOutcome:
+    """Bring the held brick over the basket, open, and fold back to carry.
 
-    ``release_xy_m`` is where the gripper actually opens (world x, y, metres), the basket's centre
-    unless a fault makes it open early; whether the brick landed in the basket is for the drop
-    check to find out, not for this function to assume.
+    Whether the brick landed in the basket (it may also have left the gripper on the way) is for
+    the drop check to find out, not for this function to assume.
     """
     t0 = arm.loop.mission_time_s
     T_world_base = se3_from_se2(*est_pose)
-    where = basket_xy_m if release_xy_m is None else release_xy_m
-    above = _to_base(T_world_base, where, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
+    above = _to_base(T_world_base, basket_xy_m, baskets.wall_height_m + arm.cfg.release_height_above_basket_m)
     # Any gripper yaw will do over a basket: try a few, nearest the current wrist first.
     ok = any(arm.move_tcp(above, yaw, free=True).success for yaw in (0.0, math.pi / 4, -math.pi / 4, math.pi / 2))
     if not ok:
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the basket")
-    grasp.release()
-    arm.set_gripper(GRIPPER_MAX_OPENING_M)
+    arm.set_gripper(GRIPPER_MAX_OPENING_M)  # the simulator's grip lets go as the fingers open
     arm.carry(free=True)
     return ArmOutcome(True, arm.loop.mission_time_s - t0)

@@ -7,8 +7,14 @@ that leaves everything as it is (:class:`NoFaults`, :class:`NoTrace`), so the mi
 whether they are there. Everything the rig holds exists once it is returned.
 
 The construction order is the behaviour's: the robot rests on its wheels before the clock starts,
-the faults wrap the sensor before the loop reads it, the fault hook runs before the trace's in
-every control step.
+the faults wrap the sensor before the loop reads it; in every control step the simulator's grip
+runs first (it attaches what the fingers squeeze, lets go what they opened from), then the fault
+schedule, then the trace's hook.
+
+The mission decides from the gripper's signals only (:class:`~legocli.sim.gripper.GripperSensor`:
+finger positions and motor efforts); the simulator's grip (:class:`~legocli.sim.gripper.FrictionGrasp`)
+is wired into the loop here; the rig holds it for tests and the world's faults, and the mission's
+modules never read it (tests/test_no_oracles.py).
 """
 
 from __future__ import annotations
@@ -29,8 +35,8 @@ from legocli.mission.clock import ControlLoop
 from legocli.mission.drive import BaseDriver
 from legocli.mission.look import Eyes
 from legocli.mission.seeds import EPISODE_STREAM, FAULT_STREAM, child_rng
-from legocli.sim.faults import FaultInjector
-from legocli.sim.grasp import Grasp
+from legocli.sim.fault_schedule import FaultScheduler
+from legocli.sim.gripper import FrictionGrasp, GripperSensor
 from legocli.sim.robot import SimRobot
 from legocli.sim.scene import Scene
 from legocli.sim.sensors import PoseSensor
@@ -41,8 +47,9 @@ class RigNeeds:
     """What a mission needs of the rig.
 
     Attributes:
-        arm: the mission picks bricks: the gripper's signals are wired (a slipping brick stops
-            the base; grasp faults act on the grasp). The arm itself is built in any case.
+        arm: the mission picks bricks: the simulator's grip runs in the loop, the gripper's
+            object-lost signal stops the base, grasp faults act on the grip. The arm itself is
+            built in any case.
         baskets: the scene holds the baskets (open boxes at the map's basket positions).
     """
 
@@ -63,14 +70,6 @@ class NoFaults:
     def perturb_image(self, rgb: np.ndarray, depth_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The images as rendered."""
         return rgb, depth_m
-
-    def nudge_brick_near(self, xy_world_m: tuple[float, float]) -> bool:
-        """No brick is nudged."""
-        return False
-
-    def release_point(self, basket_xy_m: tuple[float, float], base_xy_m: tuple[float, float]) -> tuple[float, float]:
-        """The gripper opens over the basket's centre."""
-        return basket_xy_m
 
     def summary(self) -> list[dict]:
         """No fault was injected."""
@@ -112,8 +111,10 @@ class Rig:
         driver: the base driver.
         eyes: the cameras and the perception pipeline.
         arm: the arm and gripper driver.
-        grasp: the grasp constraint ("dynamic linking").
-        faults: the fault injector, or :class:`NoFaults`.
+        gripper: the gripper's own sensing of its grasp (held, width, lost).
+        grip: the simulator's grip (ground truth of what is held): never for the mission's decisions.
+        faults: the fault schedule, or :class:`NoFaults`; the mission only reads sensors through
+            it (pose sensor, images) and its summary.
         trace: the observer (the trace's recorder, a live view), or :class:`NoTrace`; it only reads
             what the loop hands it.
     """
@@ -129,8 +130,9 @@ class Rig:
     driver: BaseDriver
     eyes: Eyes
     arm: ArmDriver
-    grasp: Grasp
-    faults: FaultInjector | NoFaults
+    gripper: GripperSensor
+    grip: FrictionGrasp
+    faults: FaultScheduler | NoFaults
     trace: object
 
     def estimated_pose(self) -> tuple[float, float, float]:
@@ -172,24 +174,29 @@ def build_rig(
         scene.step(round(cfg.mission.start_settle_time_s / cfg.sim.physics_dt_s))
         sensor = PoseSensor(robot, rng, cfg.base.pose_noise_xy_m, cfg.base.pose_noise_yaw_rad)
         faults = NoFaults()
+        grasp = FrictionGrasp(robot, list(scene.brick_bodies), cfg.sim.solver_iterations)
         if cfg.faults.enabled:
-            faults = FaultInjector(scene, robot, cfg.faults, child_rng(seed, FAULT_STREAM))
+            faults = FaultScheduler(scene, robot, cfg.faults, child_rng(seed, FAULT_STREAM))
         sensor = faults.wrap_pose_sensor(sensor)
         loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
+        gripper = GripperSensor(robot)
+        driver = BaseDriver(loop, cfg.base)
+        if needs.arm:
+            loop.on_step.append(lambda loop: grasp.update())
+            if cfg.faults.enabled:
+                faults.grasp = grasp
+            # The gripper's object-lost signal (the fingers closing past what they held) stops the base.
+            driver.should_stop = lambda: gripper.reading().lost
         if cfg.faults.enabled:  # the null injector has nothing to advance: no call at every step
             loop.on_step.append(lambda loop: faults.on_control_step(loop.mission_time_s))
-        driver = BaseDriver(loop, cfg.base)
         eyes = Eyes(cfg)
         arm = ArmDriver(loop, cfg.arm, rng)
-        grasp = Grasp(robot, list(scene.brick_bodies))
-        if needs.arm:
-            faults.grasp = grasp
-            # The gripper's object-lost signal stops the base at once.
-            driver.should_stop = grasp.slipped
         trace = NoTrace()
         if recorder_factory is not None:
             # The trace samples the state from the loop's hooks; it never steers the robot.
             trace = recorder_factory(scene)
             loop.on_step.append(trace.on_control_step)
             trace.on_control_step(loop)
-        yield Rig(cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, grasp, faults, trace)
+        yield Rig(
+            cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, gripper, grasp, faults, trace
+        )

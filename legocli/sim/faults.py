@@ -1,20 +1,16 @@
 """Fault injection: the simulator's side of ``--faults`` (see ``config.FaultConfig`` and its profiles).
 
-A :class:`FaultInjector` perturbs one run: it changes the drive wheels' friction at random times
-(wheel slip), biases and adds noise to pose-sensor readings, degrades camera images (noise, blur,
-lighting), lets a carried brick slip out of the gripper, nudges a brick before a pick, and opens the
-gripper short of a basket. It is
-the world misbehaving, so it may read ground truth (which body is the brick near a point); the
-robot only ever sees the consequences.
+A :class:`FaultInjector` perturbs one run's robot: it changes the drive wheels' friction at random
+times (wheel slip), biases and adds noise to pose-sensor readings and degrades camera images (noise,
+blur, lighting). The faults of the world around it (nudged bricks, slips, early releases, camera
+outages) come at random times from :class:`legocli.sim.fault_schedule.FaultScheduler`, which owns
+an injector. It is the world misbehaving, so it may read ground truth; the robot only ever sees the
+consequences.
 
 Every random draw comes from the generator passed in, split into one independent stream per kind
 of fault, so the same seed and profile give the same faults, and turning one kind of fault up or
 down does not move the others. A profile that turns a kind off draws nothing for it. Every fault
 injected is recorded as an :class:`InjectedFault` in :attr:`FaultInjector.records`.
-
-Timing: the grasp slip is a constant hazard. With a probability ``p`` per second of carrying, the
-carrying time until a slip is exponential with rate ``-ln(1 - p)`` per second, so that a brick
-carried for one second slips with probability ``p``.
 """
 
 from __future__ import annotations
@@ -26,19 +22,23 @@ import numpy as np
 import pybullet as pb
 
 from legocli.config import FaultConfig
-from legocli.geometry.transforms import quat_from_yaw
 from legocli.sim import camera_noise as noise
-from legocli.sim.grasp import Grasp
 from legocli.sim.robot import SimRobot
 from legocli.sim.scene import Scene
 
-FAULT_KINDS = ("wheel_friction", "pose_bias", "camera", "grasp_slip", "brick_nudge", "early_release")
-"""Values of :attr:`InjectedFault.kind`."""
+FAULT_KINDS = (
+    "wheel_friction",
+    "pose_bias",
+    "camera",
+    "grasp_slip",
+    "brick_nudge",
+    "early_release",
+    "camera_dropout",
+)
+"""Values of :attr:`InjectedFault.kind` (the last four come from :mod:`legocli.sim.fault_schedule`)."""
 NUDGE_DIRECTIONS = 8
 """Directions tried (from the drawn one, in steps of 45 degrees) for a nudge that overlaps nothing."""
 _POSE_BLOCK = 4096
-EARLY_RELEASE_ANGLE_RAD = math.atan2(4.0, 3.0)
-"""Angle between the line from a basket to the robot and the direction of an early release."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,6 @@ class FaultInjector:
         robot: the robot (its wheels).
         faults: what to inject.
         rng: the run's fault generator; only this injector should draw from it.
-        grasp: the gripper's grasp, for grasp slips; may also be set later as :attr:`grasp`.
     """
 
     def __init__(
@@ -77,18 +76,15 @@ class FaultInjector:
         robot: SimRobot,
         faults: FaultConfig,
         rng: np.random.Generator,
-        grasp: Grasp | None = None,
     ) -> None:
         self.scene = scene
         self.robot = robot
         self.faults = faults
-        self.grasp = grasp
         self.records: list[InjectedFault] = []
         self.time_s = 0.0
-        # One stream per kind; spawning a sixth leaves the first five as they were.
-        streams = rng.spawn(6)
-        self._wheel_rng, self._pose_rng, self._camera_rng, self._grasp_rng, self._nudge_rng = streams[:5]
-        self._release_rng = streams[5]
+        # One stream per kind (the last three, once for slips, nudges and early releases, stay unused:
+        # spawning them keeps the later streams where they were).
+        self._wheel_rng, self._pose_rng, self._camera_rng = rng.spawn(6)[:3]
         c = robot.client
         self._wheel_friction = [pb.getDynamicsInfo(robot.body, j, physicsClientId=c)[1] for j in robot.wheels]
         self._next_friction_change_s = self._draw_friction_interval()
@@ -97,9 +93,6 @@ class FaultInjector:
         self._pose_sigma = np.array([sigma_xy_m, sigma_xy_m, sigma_yaw_rad])
         self._pose_noise = np.zeros((0, 3))
         self._pose_next = 0
-        self._carrying: int | None = None
-        self._carried_s = 0.0
-        self._slip_after_s = math.inf
 
     # --- records ------------------------------------------------------------------------------
     def _record(self, kind: str, detail: str) -> None:
@@ -118,18 +111,14 @@ class FaultInjector:
 
     # --- every control step --------------------------------------------------------------------
     def on_control_step(self, time_s: float) -> None:
-        """Advance the faults to mission time ``time_s``: friction changes, grasp slips.
+        """Advance the faults to mission time ``time_s``: wheel friction changes.
 
         Call once per control step (e.g. from ``ControlLoop.on_step``) with the mission time.
         """
-        dt_s = max(0.0, time_s - self.time_s)
         self.time_s = time_s
         while time_s >= self._next_friction_change_s:
             self._change_wheel_friction()
             self._next_friction_change_s += self._draw_friction_interval()
-        if self.grasp is not None:
-            self.grasp.update()
-            self._grasp_step(dt_s)
 
     def _draw_friction_interval(self) -> float:
         f = self.faults
@@ -146,26 +135,6 @@ class FaultInjector:
             friction = nominal * float(scale)
             pb.changeDynamics(robot.body, joint, lateralFriction=friction, physicsClientId=robot.client)
         self._record("wheel_friction", f"wheel friction x{scales[0]:.3f} left, x{scales[1]:.3f} right")
-
-    def _grasp_step(self, dt_s: float) -> None:
-        grasp = self.grasp
-        held = grasp.held if not grasp.slipped() else None
-        if held is None:
-            self._carrying = None
-            return
-        if held != self._carrying:
-            self._carrying, self._carried_s = held, 0.0
-            p = self.faults.grasp_slip_per_s
-            # Mean carrying time to a slip: 1 / rate, rate = -ln(1 - p) per second (module docstring).
-            self._slip_after_s = float(self._grasp_rng.exponential(-1.0 / math.log1p(-p))) if p > 0 else math.inf
-            return
-        self._carried_s += dt_s
-        if self._carried_s >= self._slip_after_s:
-            body = grasp.drop()
-            self._carrying = None
-            what = self._brick_name(body)
-            carried = f"{self._carried_s:.2f} s"
-            self._record("grasp_slip", f"{what} slipped out of the gripper after {carried} of carrying")
 
     # --- pose sensor ---------------------------------------------------------------------------
     def _draw_pose_bias(self) -> tuple[float, float, float]:
@@ -235,101 +204,12 @@ class FaultInjector:
         return out, depth
 
     # --- bricks --------------------------------------------------------------------------------
-    def nearest_brick(self, xy_world_m: tuple[float, float]) -> int:
-        """The body of the brick whose origin is nearest a world point (ground truth: faults only)."""
-        scene = self.scene
-        dist = [math.dist(xy_world_m, scene.T_world_brick(k)[:2, 3]) for k in range(len(scene.brick_bodies))]
-        return scene.brick_bodies[int(np.argmin(dist))]
-
-    def nudge_brick(self, body: int) -> bool:
-        """With the profile's probability, push a brick a little, as a bump during the approach would.
-
-        The brick is moved ``nudge_distance_m`` horizontally in a random direction and turned by up
-        to ``nudge_yaw_rad`` about the vertical; when that would make it overlap another body, the
-        other directions are tried (45 degrees apart), and when all overlap it stays put.
-
-        Args:
-            body: the brick's PyBullet body (see :meth:`nearest_brick`).
-
-        Returns:
-            True when the brick was moved.
-        """
-        f = self.faults
-        if f.nudge_probability <= 0 or (f.nudge_distance_m <= 0 and f.nudge_yaw_rad <= 0):
-            return False
-        rng = self._nudge_rng
-        happens = rng.random() < f.nudge_probability
-        direction = float(rng.uniform(-math.pi, math.pi))
-        turn = float(rng.uniform(-f.nudge_yaw_rad, f.nudge_yaw_rad))
-        held = self.grasp.held if self.grasp is not None else None
-        if not happens or body == held:
-            return False
-        c = self.scene.client
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        new_orn = pb.multiplyTransforms([0, 0, 0], quat_from_yaw(turn), [0, 0, 0], orn)[1]
-        for k in range(NUDGE_DIRECTIONS):
-            heading = direction + k * 2.0 * math.pi / NUDGE_DIRECTIONS
-            dx, dy = f.nudge_distance_m * math.cos(heading), f.nudge_distance_m * math.sin(heading)
-            new_pos = (pos[0] + dx, pos[1] + dy, pos[2])
-            pb.resetBasePositionAndOrientation(body, new_pos, new_orn, physicsClientId=c)
-            if not self._overlaps(body):
-                pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
-                self._record(
-                    "brick_nudge",
-                    f"{self._brick_name(body)} pushed {f.nudge_distance_m:.3f} m towards {heading:+.2f} rad "
-                    f"(world), turned {turn:+.3f} rad",
-                )
-                return True
-        pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
-        return False
-
-    def release_point(self, basket_xy_m: tuple[float, float], base_xy_m: tuple[float, float]) -> tuple[float, float]:
-        """Where the gripper opens for a drop: over the basket, or (with the profile's probability)
-        ``early_release_distance_m`` from its centre, as a gripper opening early on its way would.
-
-        The early point is to one side (drawn) of the line from the basket to the robot, 53 degrees
-        off it: clear of the basket's walls and inside the upper camera's view, so the robot can see
-        where the brick went.
-
-        Args:
-            basket_xy_m: the basket's centre (world x, y, metres).
-            base_xy_m: where the robot stands (world x, y, metres).
-        """
-        f = self.faults
-        if f.early_release_probability <= 0 or f.early_release_distance_m <= 0:
-            return basket_xy_m
-        rng = self._release_rng
-        happens = rng.random() < f.early_release_probability
-        side = 1.0 if rng.random() < 0.5 else -1.0
-        if not happens:
-            return basket_xy_m
-        towards_robot = math.atan2(base_xy_m[1] - basket_xy_m[1], base_xy_m[0] - basket_xy_m[0])
-        heading = towards_robot + side * EARLY_RELEASE_ANGLE_RAD
-        d = f.early_release_distance_m
-        point = (basket_xy_m[0] + d * math.cos(heading), basket_xy_m[1] + d * math.sin(heading))
-        self._record(
-            "early_release",
-            f"gripper opened {d:.3f} m from the basket's centre at ({basket_xy_m[0]:.2f}, {basket_xy_m[1]:.2f})",
-        )
-        return point
-
-    def nudge_brick_near(self, xy_world_m: tuple[float, float]) -> bool:
-        """:meth:`nudge_brick` of the brick nearest a world point (e.g. the grasp target)."""
-        return self.nudge_brick(self.nearest_brick(xy_world_m))
-
-    def _brick_name(self, body: int) -> str:
+    def brick_name(self, body: int) -> str:
         scene = self.scene
         if body in scene.brick_bodies:
             index = scene.brick_bodies.index(body)
             return f"brick {index} (class {scene.brick_classes[index]})"
         return f"body {body}"
-
-    def _overlaps(self, body: int) -> bool:
-        """Whether ``body`` penetrates another brick, a basket or the robot (the ground does not count)."""
-        scene, c = self.scene, self.scene.client
-        others = [b for b in scene.brick_bodies if b != body] + list(getattr(scene, "baskets", []))
-        others.append(self.robot.body)
-        return any(pb.getClosestPoints(body, other, 0.0, physicsClientId=c) for other in others)
 
 
 class FaultyPoseSensor:

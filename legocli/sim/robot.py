@@ -67,6 +67,10 @@ class SimRobot:
         # let them sink up to 12 mm into a brick, which blinds the width sensor.
         arm_efforts = [pb.getJointInfo(self.body, j, physicsClientId=client)[10] for j in self.arm]
         self._arm_forces = arm_efforts + [FINGER_SQUEEZE_FORCE_N] * len(self.fingers)
+        self.finger_force_n = FINGER_SQUEEZE_FORCE_N
+        """Force limit of each finger motor, N (the gripper's force setting)."""
+        self.finger_target_opening_m = 2.0 * pb.getJointState(self.body, self.fingers[0], physicsClientId=client)[0]
+        """The opening last commanded to the finger motors, m (what a gripper reports as its requested position)."""
         self.set_wheel_speeds(0.0, 0.0)
 
     # --- base -------------------------------------------------------------------------------
@@ -158,6 +162,7 @@ class SimRobot:
             qd_radps: six arm joint target velocities, rad/s (None: zero).
         """
         qd = [0.0] * 6 if qd_radps is None else [float(v) for v in qd_radps]
+        self.finger_target_opening_m = float(finger_opening_m)
         targets = [float(v) for v in q_rad] + [finger_opening_m / 2.0] * 2
         pb.setJointMotorControlArray(
             self.body,
@@ -180,6 +185,16 @@ class SimRobot:
         """Measured distance between the finger pads, m (the gripper's width sensor)."""
         s = pb.getJointStates(self.body, self.fingers, physicsClientId=self.client)
         return float(s[0][0] + s[1][0])
+
+    def finger_joint_states(self) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+        """What the finger motors measure: positions (m), velocities (m/s) and applied motor forces (N).
+
+        Each pair is (left, right); positive positions and velocities open the fingers, so a finger
+        squeezing an object reports a negative force (PyBullet's applied motor torque of a prismatic
+        joint, i.e. the force the position motor applied during the last physics step).
+        """
+        s = pb.getJointStates(self.body, self.fingers, physicsClientId=self.client)
+        return (s[0][0], s[1][0]), (s[0][1], s[1][1]), (s[0][3], s[1][3])
 
     # --- frames -----------------------------------------------------------------------------
     def T_world_link(self, link_name: str) -> np.ndarray:

@@ -1,0 +1,93 @@
+"""The gripper senses its grasp from its finger motors alone (sim/gripper.py), in real PyBullet grasps."""
+
+import math
+
+import pybullet as pb
+import pytest
+from grasp_helpers import SQUEEZE_M, grasp_rig
+
+from legocli.kinematics.names import CARRY_Q_RAD
+from legocli.sim.gripper import GripperSensor
+
+
+@pytest.mark.parametrize(
+    ("brick_class", "pose", "yaw"), [(2, "standing", 0.3), (9, "standing", 0.0), (5, "lying", 0.0)]
+)
+def test_a_grasp_is_sensed_held_carried_and_its_slip_sensed_lost(brick_class, pose, yaw):
+    rig = grasp_rig(brick_class, pose, yaw)
+    with rig.scene:
+        reading = rig.close()
+        assert reading.holding and not reading.lost
+        assert reading.effort_n >= 0.8 * rig.robot.finger_force_n
+        assert reading.width_m == pytest.approx(rig.width_m, abs=0.0015)
+        assert reading.opening_m > reading.target_m + 0.015  # stalled well short of the command
+        assert rig.grasp.held == rig.body
+        z_ground = rig.brick_z_m()
+        rig.move(CARRY_Q_RAD)
+        rig.robot.set_wheel_speeds(6.0, 6.0)  # drive off with it: jolts must not read as a loss
+        rig.hold(60)
+        rig.robot.set_wheel_speeds(-3.0, 3.0)
+        rig.hold(60)
+        assert not any(r.lost for r in rig.readings)
+        assert rig.brick_z_m() > z_ground + 0.5  # really carried
+        rig.robot.brake()
+        n_before = len(rig.readings)
+        assert rig.grasp.drop() == rig.body
+        rig.hold(3)
+        after = rig.readings[n_before:]
+        assert after[0].lost and not after[0].holding and math.isnan(after[0].width_m)
+        assert all(r.lost for r in after)  # sticky while the fingers squeeze on
+        rig.hold(90)
+        assert rig.brick_z_m() < z_ground + 0.05  # it fell to the floor
+
+
+def test_closing_on_nothing_is_not_held_and_not_lost():
+    rig = grasp_rig(2, brick_xy=(0.8, 0.0))
+    with rig.scene:
+        pb.resetBasePositionAndOrientation(rig.body, [2.0, 1.0, 0.01], [0, 0, 0, 1], physicsClientId=rig.scene.client)
+        reading = rig.close()
+        assert not any(r.holding or r.lost for r in rig.readings)
+        assert reading.opening_m == pytest.approx(rig.width_m - SQUEEZE_M, abs=0.0005)
+        assert math.isnan(reading.width_m) and rig.grasp.held is None
+
+
+def test_opening_the_fingers_releases_the_brick_and_is_not_a_loss():
+    rig = grasp_rig(2)
+    with rig.scene:
+        assert rig.close().holding
+        for _ in range(30):
+            reading = rig.step(rig.q_grasp, 0.085)
+        assert not reading.holding and not reading.lost and math.isnan(reading.width_m)
+        assert rig.grasp.held is None
+        assert not any(r.lost for r in rig.readings)
+
+
+def test_the_sensor_reads_only_the_finger_motors(monkeypatch):
+    rig = grasp_rig(2)
+    with rig.scene:
+        assert rig.close().holding
+        sensor = GripperSensor(rig.robot)
+
+        def refuse(*args, **kwargs):
+            raise AssertionError("the gripper sensor asked the simulator about bodies")
+
+        # Any query about bodies (contacts, poses, overlaps, constraints) would now fail.
+        for name in ("getContactPoints", "getClosestPoints", "getBasePositionAndOrientation", "getAABB"):
+            monkeypatch.setattr(pb, name, refuse)
+        monkeypatch.setattr(pb, "getConstraintInfo", refuse)
+        for _ in range(3):
+            reading = sensor.reading()
+        assert reading.holding and reading.width_m == pytest.approx(rig.width_m, abs=0.0015)
+
+
+def test_the_grip_raises_the_solver_iterations_only_while_squeezing():
+    rig = grasp_rig(2)
+    with rig.scene:
+        c = rig.scene.client
+        normal = rig.scene.cfg.sim.solver_iterations
+        assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] == normal
+        rig.close()
+        assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] > normal
+        for _ in range(30):
+            rig.step(rig.q_grasp, 0.085)
+        assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] == normal
