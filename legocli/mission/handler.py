@@ -184,7 +184,8 @@ class BrickHandler:
         xy = task.last_seen_xy_m
         if not within_reach(self.rig, xy):
             approach_point(self.rig, xy, cfg.arm.pick_distance_m)
-        if not self._relook(task, match_class) and not self._search_again(task, match_class):
+        near_m, fallen_m = cfg.mission.relook_radius_m, cfg.mission.slip_search_m
+        if not self._relook(task, match_class) and not self._search_again(task, match_class, near_m):
             self.fail(task, "not seen again where it was before picking, nor found around it")
             return
         area, cls = rep.area, rep.estimated_class
@@ -195,8 +196,9 @@ class BrickHandler:
             # pushed the brick), grasp again.
             self.log.event("retry", f"area {area}: {picked.reason}; re-localizing and trying again", area)
             rig.loop.relocalize(cfg.base.arrival_check_time_s)
-            if not self._relook(task, match_class):
-                self.fail(task, f"not seen again after a failed grasp ({picked.reason})")
+            # A brick that left the fingers may have fallen farther than a miss pushes one.
+            if not self._relook(task, match_class) and not self._search_again(task, match_class, fallen_m):
+                self.fail(task, f"not seen again after a failed grasp ({picked.reason}), nor found around it")
                 return
             picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), self._grasp_plan(task))
             attempts += 1
@@ -341,12 +343,12 @@ class BrickHandler:
         task.view = found
         self.pick(task, match_class)
 
-    def _search_again(self, task: BrickTask, match_class: bool) -> bool:
+    def _search_again(self, task: BrickTask, match_class: bool, radius_m: float) -> bool:
         """A brick not seen again where it was before picking: search around it; the task's view
         is the detection found, if any."""
         cls = task.report.estimated_class
         ok = lambda s: s.class_index == cls or not match_class  # noqa: E731
-        task.view = search(self.rig, self.log, self._look, task.last_seen_xy_m, self.cfg.mission.relook_radius_m, ok)
+        task.view = search(self.rig, self.log, self._look, task.last_seen_xy_m, radius_m, ok)
         if task.view is not None and not within_reach(self.rig, task.view.xy_world_m):
             approach_point(self.rig, task.view.xy_world_m, self.cfg.arm.pick_distance_m)
             return self._relook(task, match_class)
