@@ -19,6 +19,7 @@ from legocli.config import ROBOT_URDF, Config
 from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
 from legocli.perception.camera import CameraModel
+from legocli.perception.detection.localize import detect_bricks
 from legocli.perception.pipeline import CameraImages, CameraPoses, PerceivedBrick, load_models, perceive
 from legocli.sim.camera import render
 from legocli.sim.scene import Scene
@@ -61,6 +62,7 @@ class Eyes:
         self.T_base_upper = fixed_transform(ROBOT_URDF, "base_link", "upper_camera_link")
         self.T_base_lower = fixed_transform(ROBOT_URDF, "base_link", "lower_camera_link")
         self.upper_model = CameraModel.from_config(cfg.cameras.upper)
+        self.lower_model = CameraModel.from_config(cfg.cameras.lower)
         # Templates and CNN weights are built once, while setting up, not at the first look in
         # the middle of the mission clock.
         self.cnn = load_models(cfg)
@@ -74,6 +76,23 @@ class Eyes:
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         return depth, se3_from_se2(*est_pose) @ self.T_base_upper
+
+    def lower_sightings(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None):
+        """Bricks the lower camera sees ahead (its wide view reaches some 1.5 m), for searching.
+
+        Its oblique view places a brick to a few mm but measures it too little to classify it; the
+        upper camera's look does that once the base stands over the place.
+
+        Returns:
+            ``(depth_m, [(x, y) world metres of each detection])``.
+        """
+        low = self.cfg.cameras.lower
+        rgb, depth = render(scene.client, scene.robot.T_world_link("lower_camera_link"), low)
+        if perturb is not None:
+            rgb, depth = perturb(rgb, depth)
+        T_world_lower_est = se3_from_se2(*est_pose) @ self.T_base_lower
+        found = detect_bricks(rgb, depth, self.lower_model, T_world_lower_est, self.cfg.vision)
+        return depth, [(float(d.xy_world_m[0]), float(d.xy_world_m[1])) for d in found]
 
     def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None, lower: bool = True) -> LookResult:
         """Capture both cameras and detect bricks in the upper image.

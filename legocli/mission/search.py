@@ -7,10 +7,13 @@ it is believed (:func:`has_data`); one without data is taken again after a short
 ``mission.camera_wait_s``, and the base re-localizes before the look that counts.
 
 A brick that is not where the robot expects it (it slipped out, landed off its basket, was pushed)
-is searched for from a few viewpoints, each one look with the cameras: facing the point, standing
-at the stop distance from it (the upper camera's view centred on it), turned to either side of it,
-and backed up for a wider view; at most ``mission.search_looks`` looks, so the effort is bounded
-and a brick not found is given up with its reason.
+is searched for from a few viewpoints: facing the point, standing at the stop distance from it (the
+upper camera's view centred on it), turned to either side of it, and backed up for a wider view;
+at most ``mission.search_looks`` of them, so the effort is bounded and a brick not found is given
+up with its reason. From each, both cameras look: the upper camera's narrow top view (some 0.5 m
+across) classifies what it sees; when it shows nothing that may be the brick, the lower camera's
+wide forward view (up to some 1.5 m ahead) is searched for any brick near the point, and the base
+goes to stand over the nearest one it shows for an upper look.
 """
 
 from __future__ import annotations
@@ -128,10 +131,36 @@ def search(
         go()
         est = rig.loop.relocalize(cfg.base.arrival_check_time_s)
         found = nearest(look((est.x_m, est.y_m, est.yaw_rad)), near_xy, radius_m, accept)
+        if found is None:
+            found = _with_lower_camera(rig, log, look, near_xy, radius_m, accept)
         log.event("search", f"looked {name} near ({near_xy[0]:.3f}, {near_xy[1]:.3f}): {'found' if found else 'no'}")
         if found is not None:
             return found
     return None
+
+
+def _with_lower_camera(rig, log, look, near_xy, radius_m: float, accept) -> Seen | None:
+    """The lower camera's nearest sighting near the point (not on a basket), looked at from above."""
+    cfg = rig.cfg
+    half = cfg.baskets.outer_half_size_m
+
+    def capture():
+        return rig.eyes.lower_sightings(rig.scene, rig.estimated_pose(), rig.faults.perturb_image)
+
+    _, sightings = fresh(rig, log, capture, lambda shot: shot[0])
+    off_baskets = [
+        xy
+        for xy in sightings
+        if math.dist(xy, near_xy) < radius_m
+        and all(max(abs(xy[0] - bx), abs(xy[1] - by)) > half for bx, by in rig.map.baskets_xy)
+    ]
+    if not off_baskets:
+        return None
+    xy = min(off_baskets, key=lambda p: math.dist(p, near_xy))
+    log.event("search", f"the lower camera shows a brick at ({xy[0]:.3f}, {xy[1]:.3f}); looking from above")
+    approach_point(rig, xy, cfg.base.stop_distance_m)
+    est = rig.loop.relocalize(cfg.base.arrival_check_time_s)
+    return nearest(look((est.x_m, est.y_m, est.yaw_rad)), xy, cfg.mission.relook_radius_m * 2, accept)
 
 
 def nearest(look: LookResult, near_xy, radius_m: float, accept: Callable[[Seen], bool]) -> Seen | None:
