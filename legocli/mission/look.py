@@ -19,8 +19,7 @@ from legocli.config import ROBOT_URDF, Config
 from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
 from legocli.perception.camera import CameraModel
-from legocli.perception.detection.localize import detect_bricks
-from legocli.perception.pipeline import CameraImages, CameraPoses, PerceivedBrick, load_models, perceive
+from legocli.perception.pipeline import CameraImages, CameraPoses, PerceivedBrick, load_models, locate, perceive
 from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 
@@ -91,8 +90,7 @@ class Eyes:
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         T_world_lower_est = se3_from_se2(*est_pose) @ self.T_base_lower
-        found = detect_bricks(rgb, depth, self.lower_model, T_world_lower_est, self.cfg.vision)
-        return depth, [(float(d.xy_world_m[0]), float(d.xy_world_m[1])) for d in found]
+        return depth, locate(rgb, depth, self.lower_model, T_world_lower_est, self.cfg)
 
     def look(self, scene: Scene, est_pose: tuple[float, float, float], perturb=None, lower: bool = True) -> LookResult:
         """Capture both cameras and detect bricks in the upper image.

@@ -151,3 +151,13 @@ def perceive(
         PerceivedBrick(d, g, None if cnn_probabilities is None else cnn_probabilities[i], probabilities[i])
         for i, (d, g) in enumerate(zip(detections, geometry, strict=True))
     ]
+
+
+def locate(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, T_world_camera: np.ndarray, cfg: Config):
+    """Where the bricks of one RGB-D view are (world x, y, metres), without classifying them.
+
+    For a camera whose view places bricks but measures them too little to classify them (the
+    lower camera's oblique, wide view, when the mission searches for a brick).
+    """
+    found = detect_bricks(rgb, depth_m, camera, T_world_camera, cfg.vision)
+    return [(float(d.xy_world_m[0]), float(d.xy_world_m[1])) for d in found]

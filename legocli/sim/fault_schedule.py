@@ -1,8 +1,8 @@
 """Faults at random times and places: the world misbehaving on its own clock.
 
-:class:`FaultScheduler` replaces the mission's fault hooks (``nudge_brick_near`` before a pick,
-``release_point`` at a drop): the mission only calls :meth:`FaultScheduler.on_control_step` with the
-mission time, and reads its sensors through :meth:`FaultScheduler.wrap_pose_sensor` and
+:class:`FaultScheduler` is the run's faults: nothing of it is placed where the robot looks (there
+are no hooks in the mission's steps); the rig calls :meth:`FaultScheduler.on_control_step` with the
+mission time, and the mission reads its sensors through :meth:`FaultScheduler.wrap_pose_sensor` and
 :meth:`FaultScheduler.perturb_image`. Which brick the robot carries it sees itself, in the
 simulator's grip (:attr:`legocli.sim.gripper.FrictionGrasp.held`): it is the world, so it may read
 ground truth; the robot only ever sees the consequences.
