@@ -64,6 +64,7 @@ def main() -> None:
     total = right = 0
     kinds: Counter = Counter()
     reasons: Counter = Counter()
+    reason_seeds: dict[str, list[int]] = {}
     unexplained: list[str] = []
     errors_m: list[float] = []
     for seed, s in zip(seeds, summaries, strict=True):
@@ -86,13 +87,15 @@ def main() -> None:
             if reason is None:
                 unexplained.append(f"seed {seed}: class {b['true_class']} ({b.get('outcome')})")
             else:
-                reasons[re.sub(r"\d+ time\(s\)", "N time(s)", reason)] += 1
+                key = re.sub(r"\d+ time\(s\)", "N time(s)", reason)
+                reasons[key] += 1
+                reason_seeds.setdefault(key, []).append(seed)
     wall_s = time.perf_counter() - t0
     print(f"profile {args.profile}, seeds {seeds.start}-{seeds.stop - 1} of assignment 3, wall {wall_s:.0f} s")
     print(f"bricks in the basket of their true class: {right}/{total} = {right / max(1, total):.1%} (target >= 97 %)")
     print(f"bricks not delivered: {total - right}, each with its own reason: {total - right - len(unexplained)}")
     for reason, n in reasons.most_common():
-        print(f"  {n} x {reason}")
+        print(f"  {n} x {reason} (seeds {', '.join(map(str, reason_seeds[reason]))})")
     for u in unexplained:
         print(f"  no reason: {u}")
     if errors_m:
