@@ -91,3 +91,36 @@ def test_the_grip_raises_the_solver_iterations_only_while_squeezing():
         for _ in range(30):
             rig.step(rig.q_grasp, 0.085)
         assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] == normal
+
+
+class _FakeFingers:
+    """Finger motors at a given opening and effort (no physics): for the sensor's bookkeeping."""
+
+    finger_force_n = 20.0
+
+    def __init__(self):
+        self.opening, self.effort = 0.085, 0.0
+        self.finger_target_opening_m = self.finger_widest_target_m = 0.085
+
+    def command(self, target_m):
+        self.finger_target_opening_m = target_m
+        self.finger_widest_target_m = max(self.finger_widest_target_m, target_m)
+
+    def finger_joint_states(self):
+        h = self.opening / 2
+        return (h, h), (0.0, 0.0), (-self.effort, -self.effort)
+
+
+def test_an_opening_between_two_readings_clears_the_lost_flag():
+    robot = _FakeFingers()
+    sensor = GripperSensor(robot)
+    robot.command(0.011)
+    robot.opening, robot.effort = 0.031, 20.0  # stalled on a 31 mm brick
+    assert sensor.reading().holding
+    robot.opening = 0.011  # the brick slipped out: the fingers closed on their target
+    assert sensor.reading().lost
+    robot.command(0.085)  # opened and closed again on the next brick, nobody reading meanwhile
+    robot.command(0.037)
+    robot.opening = 0.057
+    reading = sensor.reading()
+    assert reading.holding and not reading.lost and reading.width_m == pytest.approx(0.057)

@@ -112,12 +112,13 @@ class GripperSensor:
         (q_l, q_r), (v_l, v_r), (f_l, f_r) = robot.finger_joint_states()
         opening, speed = q_l + q_r, v_l + v_r
         target = robot.finger_target_opening_m
+        widest, robot.finger_widest_target_m = robot.finger_widest_target_m, target
         squeeze_l, squeeze_r = -f_l, -f_r  # positive joint values open: a squeezing motor pushes negative
         at_limit = min(squeeze_l, squeeze_r) >= s.effort_fraction * robot.finger_force_n
         stalled = abs(speed) <= s.stall_speed_mps
         holding = stalled and at_limit and opening >= target + s.stall_gap_m
-        if math.isfinite(self._width_m) and target >= self._width_m + s.release_margin_m:
-            self.forget()  # commanded open past it: released, not lost
+        if math.isfinite(self._width_m) and widest >= self._width_m + s.release_margin_m:
+            self.forget()  # commanded open past it (now or since the last reading): released, not lost
         if holding and not self._lost:
             self._width_m = opening  # follows the pads settling into the object
         elif math.isfinite(self._width_m) and opening < self._width_m - s.lost_tolerance_m:

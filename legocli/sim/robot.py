@@ -71,6 +71,9 @@ class SimRobot:
         """Force limit of each finger motor, N (the gripper's force setting)."""
         self.finger_target_opening_m = 2.0 * pb.getJointState(self.body, self.fingers[0], physicsClientId=client)[0]
         """The opening last commanded to the finger motors, m (what a gripper reports as its requested position)."""
+        self.finger_widest_target_m = self.finger_target_opening_m
+        """The widest opening commanded since the gripper's sensor last read it, m (the gripper's
+        controller sees every command, so an opening between two readings is not missed)."""
         self.set_wheel_speeds(0.0, 0.0)
 
     # --- base -------------------------------------------------------------------------------
@@ -163,6 +166,7 @@ class SimRobot:
         """
         qd = [0.0] * 6 if qd_radps is None else [float(v) for v in qd_radps]
         self.finger_target_opening_m = float(finger_opening_m)
+        self.finger_widest_target_m = max(self.finger_widest_target_m, self.finger_target_opening_m)
         targets = [float(v) for v in q_rad] + [finger_opening_m / 2.0] * 2
         pb.setJointMotorControlArray(
             self.body,
