@@ -30,7 +30,7 @@ from legocli.mission.look import LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import GraspPlan, pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport
 from legocli.mission.rig import Rig
-from legocli.mission.search import fresh_look, fresh_upper_depth, nearest, search
+from legocli.mission.search import fresh_look, fresh_upper_depth, in_an_area, nearest, search
 from legocli.mission.task import FAILED, HELD, SEEN, SLIPPED, STORED, BrickTask
 from legocli.perception.dropcheck import check_drop
 from legocli.planning.turn_drive_turn import stop_pose_facing
@@ -295,7 +295,9 @@ class BrickHandler:
             fell_xy,
             look,
             "slipped out of the gripper while carrying; not found where it fell",
-            accept=lambda s: s.class_index == rep.estimated_class,
+            # Of its class, or outside every area: only bricks that got away lie there (a fallen
+            # brick may rest in another pose and look like another class).
+            accept=lambda s: s.class_index == rep.estimated_class or not in_an_area(rig, s.xy_world_m),
         )
 
     def carrying(self, task: BrickTask, motion: Callable[[], object]) -> bool:

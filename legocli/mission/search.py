@@ -24,7 +24,7 @@ from collections.abc import Callable
 import numpy as np
 
 from legocli.mission.approach import approach_point
-from legocli.mission.look import LookResult, Seen
+from legocli.mission.look import LookResult, Seen, in_area
 
 NO_DATA_FRACTION = 0.5
 """A depth image with fewer valid (positive) pixels than this share holds no data: the floor fills
@@ -167,3 +167,9 @@ def nearest(look: LookResult, near_xy, radius_m: float, accept: Callable[[Seen],
     """The detection of ``look`` nearest ``near_xy`` within ``radius_m`` that ``accept`` takes."""
     found = [s for s in look.seen if math.dist(s.xy_world_m, near_xy) < radius_m and accept(s)]
     return min(found, key=lambda s: math.dist(s.xy_world_m, near_xy)) if found else None
+
+
+def in_an_area(rig, xy_m: tuple[float, float]) -> bool:
+    """Whether a point lies in one of the map's areas (``mission.area_margin_m`` beyond its radius)."""
+    r, margin = rig.world.area_radius_m, rig.cfg.mission.area_margin_m
+    return any(in_area(xy_m, c, r, margin) for c in rig.map.areas_xy)
