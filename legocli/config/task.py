@@ -129,7 +129,7 @@ class MissionConfig:
     relook_radius_m: Positive = 0.06
     slip_backup_m: NonNegative = 0.3
     # Radius around where a slipped brick should have fallen to look for it (it rolls and bounces).
-    slip_search_m: Positive = 0.8
+    slip_search_m: Positive = 1.0
     max_drop_attempts: PositiveInt = 3
     start_settle_time_s: NonNegative = 0.5
     # A brick's half-length: its centre may lie beyond the area's circle while the brick is in it.
@@ -139,7 +139,7 @@ class MissionConfig:
     # It falls from the carry pose over the base's front, the base still braking.
     slip_fall_ahead_m: float = 0.5
     slip_settle_time_s: NonNegative = 1.0
-    search_looks: Count = 4
+    search_looks: Count = 5
     search_turn_rad: NonNegative = 0.6
     # Outages last 0.5-1.5 s (default profile), 1-3 s (harsh): wait past the longest.
     camera_wait_s: NonNegative = 5.0

@@ -30,7 +30,7 @@ from legocli.mission.look import LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import GraspPlan, pick, plan_grasp, plan_measured_grasp, store
 from legocli.mission.results import AreaVisit, BrickReport
 from legocli.mission.rig import Rig
-from legocli.mission.search import fresh_look, fresh_upper_depth, in_an_area, nearest, search
+from legocli.mission.search import fresh_look, fresh_upper_depth, in_an_area, known_bricks, nearest, search
 from legocli.mission.task import FAILED, HELD, SEEN, SLIPPED, STORED, BrickTask
 from legocli.perception.dropcheck import check_drop
 from legocli.planning.turn_drive_turn import stop_pose_facing
@@ -337,20 +337,20 @@ class BrickHandler:
         radius = self.cfg.mission.slip_search_m
         found = nearest(look, near_xy, radius, accept)
         if found is None:
-            found = search(self.rig, self.log, self._look, near_xy, radius, accept)
+            found = search(self.rig, self.log, self._look, near_xy, radius, accept, known_bricks(self.tasks, task))
         if found is None:
-            looks = self.cfg.mission.search_looks
-            self.fail(task, f"{not_found} (searched from {looks} more viewpoint(s))")
+            self.fail(task, f"{not_found} (searched from {self.cfg.mission.search_looks} more viewpoint(s))")
             return
         task.view = found
         self.pick(task, match_class)
 
     def _search_again(self, task: BrickTask, match_class: bool, radius_m: float) -> bool:
-        """A brick not seen again where it was before picking: search around it; the task's view
-        is the detection found, if any."""
+        """Search around a brick not seen again where it was; the task's view is what was found."""
         cls = task.report.estimated_class
         ok = lambda s: s.class_index == cls or not match_class  # noqa: E731
-        task.view = search(self.rig, self.log, self._look, task.last_seen_xy_m, radius_m, ok)
+        task.view = search(
+            self.rig, self.log, self._look, task.last_seen_xy_m, radius_m, ok, known_bricks(self.tasks, task)
+        )
         if task.view is not None and not within_reach(self.rig, task.view.xy_world_m):
             approach_point(self.rig, task.view.xy_world_m, self.cfg.arm.pick_distance_m)
             return self._relook(task, match_class)

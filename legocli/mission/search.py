@@ -19,12 +19,13 @@ goes to stand over the nearest one it shows for an upper look.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from legocli.mission.approach import approach_point
 from legocli.mission.look import LookResult, Seen, in_area
+from legocli.mission.task import SEEN
 
 NO_DATA_FRACTION = 0.5
 """A depth image with fewer valid (positive) pixels than this share holds no data: the floor fills
@@ -89,6 +90,7 @@ def search(
     near_xy: tuple[float, float],
     radius_m: float,
     accept: Callable[[Seen], bool],
+    known_xy: Sequence[tuple[float, float]] = (),
 ) -> Seen | None:
     """Look for a brick around a point from a few viewpoints; the detection nearest the point.
 
@@ -99,6 +101,8 @@ def search(
         near_xy: where the brick is thought to be (world x, y, metres).
         radius_m: detections farther than this from ``near_xy`` do not count.
         accept: which detections may be the brick.
+        known_xy: where other bricks the robot knows of lie (world x, y): the lower camera's
+            sightings of them are not gone to.
 
     Returns:
         The detection taken for the brick, or None when no viewpoint showed it.
@@ -121,27 +125,29 @@ def search(
 
         return go
 
-    def back_up() -> None:
+    def back_up() -> None:  # the lower camera sees the floor from some 0.65 m ahead of the base on
         face()
         rig.driver.reverse(cfg.mission.slip_backup_m)
 
-    views = [("facing it", face), ("from its stop distance", revisit)]
-    views += [("turned left", turned(1.0)), ("turned right", turned(-1.0)), ("backed up", back_up)]
+    views = [("facing it", face), ("backed up", back_up), ("from its stop distance", revisit)]
+    views += [("turned left", turned(1.0)), ("turned right", turned(-1.0))]
     for name, go in views[: cfg.mission.search_looks]:
         go()
         est = rig.loop.relocalize(cfg.base.arrival_check_time_s)
         found = nearest(look((est.x_m, est.y_m, est.yaw_rad)), near_xy, radius_m, accept)
         if found is None:
-            found = _with_lower_camera(rig, log, look, near_xy, radius_m, accept)
+            found = _with_lower_camera(rig, log, look, near_xy, radius_m, accept, known_xy)
         log.event("search", f"looked {name} near ({near_xy[0]:.3f}, {near_xy[1]:.3f}): {'found' if found else 'no'}")
         if found is not None:
             return found
     return None
 
 
-def _with_lower_camera(rig, log, look, near_xy, radius_m: float, accept) -> Seen | None:
-    """The lower camera's nearest sighting near the point (not on a basket), looked at from above."""
+def _with_lower_camera(rig, log, look, near_xy, radius_m: float, accept, known_xy) -> Seen | None:
+    """The lower camera's nearest sighting near the point (not on a basket nor a known brick),
+    looked at from above."""
     cfg = rig.cfg
+    same_m = 2.0 * cfg.mission.relook_radius_m
     half = cfg.baskets.outer_half_size_m
 
     def capture():
@@ -153,6 +159,7 @@ def _with_lower_camera(rig, log, look, near_xy, radius_m: float, accept) -> Seen
         for xy in sightings
         if math.dist(xy, near_xy) < radius_m
         and all(max(abs(xy[0] - bx), abs(xy[1] - by)) > half for bx, by in rig.map.baskets_xy)
+        and all(math.dist(xy, k) > same_m for k in known_xy)
     ]
     if not off_baskets:
         return None
@@ -160,7 +167,7 @@ def _with_lower_camera(rig, log, look, near_xy, radius_m: float, accept) -> Seen
     log.event("search", f"the lower camera shows a brick at ({xy[0]:.3f}, {xy[1]:.3f}); looking from above")
     approach_point(rig, xy, cfg.base.stop_distance_m)
     est = rig.loop.relocalize(cfg.base.arrival_check_time_s)
-    return nearest(look((est.x_m, est.y_m, est.yaw_rad)), xy, cfg.mission.relook_radius_m * 2, accept)
+    return nearest(look((est.x_m, est.y_m, est.yaw_rad)), xy, same_m, accept)
 
 
 def nearest(look: LookResult, near_xy, radius_m: float, accept: Callable[[Seen], bool]) -> Seen | None:
@@ -173,3 +180,8 @@ def in_an_area(rig, xy_m: tuple[float, float]) -> bool:
     """Whether a point lies in one of the map's areas (``mission.area_margin_m`` beyond its radius)."""
     r, margin = rig.world.area_radius_m, rig.cfg.mission.area_margin_m
     return any(in_area(xy_m, c, r, margin) for c in rig.map.areas_xy)
+
+
+def known_bricks(tasks, task) -> list[tuple[float, float]]:
+    """Where the bricks reported and not yet handled lie, other than ``task``'s (world x, y)."""
+    return [t.last_seen_xy_m for t in tasks if t is not task and t.state == SEEN]
