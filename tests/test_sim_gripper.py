@@ -124,3 +124,9 @@ def test_an_opening_between_two_readings_clears_the_lost_flag():
     robot.opening = 0.057
     reading = sensor.reading()
     assert reading.holding and not reading.lost and reading.width_m == pytest.approx(0.057)
+    robot.opening = 0.030  # lost again; opened to less than the width it held, then closed again
+    assert sensor.reading().lost
+    robot.command(0.045)
+    robot.command(0.011)
+    robot.opening = 0.011
+    assert not sensor.reading().lost

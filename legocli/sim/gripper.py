@@ -105,6 +105,7 @@ class GripperSensor:
         self.settings = settings or GripperSettings()
         self._width_m = math.nan
         self._lost = False
+        self._lost_at_m = math.inf
 
     def reading(self) -> GripperReading:
         """Read the finger motors now and update the held width and the lost flag."""
@@ -117,12 +118,15 @@ class GripperSensor:
         at_limit = min(squeeze_l, squeeze_r) >= s.effort_fraction * robot.finger_force_n
         stalled = abs(speed) <= s.stall_speed_mps
         holding = stalled and at_limit and opening >= target + s.stall_gap_m
-        if math.isfinite(self._width_m) and widest >= self._width_m + s.release_margin_m:
-            self.forget()  # commanded open past it (now or since the last reading): released, not lost
+        # Commanded open past the object (now or since the last reading): released, not lost; once
+        # lost, any opening from where the fingers closed to clears it (a new grasp begins).
+        if math.isfinite(self._width_m) and widest >= min(self._width_m, self._lost_at_m) + s.release_margin_m:
+            self.forget()
         if holding and not self._lost:
             self._width_m = opening  # follows the pads settling into the object
         elif math.isfinite(self._width_m) and opening < self._width_m - s.lost_tolerance_m:
             self._lost = True
+            self._lost_at_m = min(self._lost_at_m, opening)
         return GripperReading(
             opening_m=opening,
             target_m=target,
@@ -137,6 +141,7 @@ class GripperSensor:
         """Clear the held width and the lost flag (done by itself when the fingers are opened)."""
         self._width_m = math.nan
         self._lost = False
+        self._lost_at_m = math.inf
 
 
 class FrictionGrasp:
