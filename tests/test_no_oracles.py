@@ -82,7 +82,7 @@ def violations(source: str, module: str) -> list[str]:
         if name in PYBULLET_API:
             out.append(f"{module}:{line}: PyBullet's {name}")
         elif (name in TRUTH or receiver in GRIP_NAMES) and (module, name) not in ALLOWED:
-            if (module, receiver) not in ALLOWED or name not in TRUTH | {"update", "drop"}:
+            if (module, receiver) not in ALLOWED or name not in TRUTH | {"update", "squeezing"}:
                 out.append(f"{module}:{line}: ground truth {receiver}.{name}")
         elif receiver == "faults" and not _is_config(node.value) and name not in INJECTOR_API:
             if (module, name) not in ALLOWED:

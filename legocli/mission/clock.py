@@ -53,6 +53,9 @@ class ControlLoop:
         self.estimator.predict(*self.robot.wheel_angles())
         self.mission_start_step = scene.steps
         self.steady_stride = cfg.sim.steady_stride
+        self.stride_allowed: Callable[[], bool] = lambda: True
+        """The physics' say whether a steady phase may take long steps now (the rig sets it: not
+        while the fingers squeeze a brick, whose soft contacts need the short step)."""
         self.on_step: list[Callable[[ControlLoop], None]] = []
         self._last_reading = (initial.x_m, initial.y_m, initial.yaw_rad)
         self.max_mission_time_s = cfg.mission.max_mission_time_s
@@ -105,7 +108,7 @@ class ControlLoop:
             )
             self._braked = False
         self.twist = (v, w)
-        stride = self.steady_stride if steady else 1
+        stride = self.steady_stride if steady and self.stride_allowed() else 1
         self.scene.step(self.steps_per_control, stride)
         self.estimator.predict(*self.robot.wheel_angles())
         self._last_reading = self.sensor.read()

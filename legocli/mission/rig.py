@@ -183,6 +183,8 @@ def build_rig(
         driver = BaseDriver(loop, cfg.base)
         if needs.arm:
             loop.on_step.append(lambda loop: grasp.update())
+            # Squeezing fingers on a brick do not hold it steadily at long physics steps.
+            loop.stride_allowed = lambda: not grasp.squeezing
             if cfg.faults.enabled:
                 faults.grasp = grasp
             # The gripper's object-lost signal (the fingers closing past what they held) stops the base.

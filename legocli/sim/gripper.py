@@ -203,6 +203,11 @@ class FrictionGrasp:
                 numSolverIterations=self._iterations[int(squeezing)], physicsClientId=self.client
             )
 
+    @property
+    def squeezing(self) -> bool:
+        """Whether the fingers are commanded narrower than they are (closing on or squeezing something)."""
+        return self._squeezing
+
     def drop(self, push_mps: tuple[float, float, float] | None = None) -> int | None:
         """The grip fails: the held brick leaves the fingers (a slip, an early release).
 
