@@ -26,6 +26,10 @@ BODY_BOX_CENTRE_Z_M = 0.191
 shoulder sits on by design)."""
 
 
+LIFTED_M = 0.005
+"""A held brick whose lowest point is this high above the ground has been lifted."""
+
+
 class ContactWatch:
     """Checks PyBullet contacts at every control step of the mission (attached to the rig when it is ready)."""
 
@@ -65,8 +69,10 @@ class ContactWatch:
                 else:
                     self.violations.append(f"{t}: base link {cp[3]} touches brick {body}")
         if held is not None:
-            # Just attached, the brick still rests on the ground; after that it must touch nothing.
-            lifted = held in self.held_lifted or not pb.getContactPoints(held, scene.ground, physicsClientId=c)
+            # Just attached, the brick still rests on the ground (the squeezing pads may lift it off
+            # its contacts for a step); once clearly lifted it must touch nothing.
+            lowest_z = pb.getAABB(held, -1, physicsClientId=c)[0][2]
+            lifted = held in self.held_lifted or lowest_z > LIFTED_M
             if lifted:
                 self.held_lifted.add(held)
                 for other in [scene.ground, *scene.brick_bodies, *scene.baskets]:
