@@ -95,6 +95,8 @@ class BaseConfig:
         arrival_yaw_tolerance_rad: heading error on arrival above which the base turns again.
         max_arrival_corrections: [turns] heading corrections at most on arrival.
         start_yaw_rad: the base's heading at the start (world frame).
+        landmark_relocalization: estimate the pose sensor's bias from the baskets' rims the upper camera
+            sees, and take it off the readings (see :mod:`legocli.mission.relocalize`).
     """
 
     wheel_radius_m: Positive = 0.0625
@@ -120,6 +122,7 @@ class BaseConfig:
     arrival_yaw_tolerance_rad: NonNegative = 0.01
     max_arrival_corrections: Count = 2
     start_yaw_rad: float = 0.0
+    landmark_relocalization: bool = True
 
     def __post_init__(self) -> None:
         check_section(self, "base")

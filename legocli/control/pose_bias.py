@@ -97,3 +97,20 @@ class PoseBiasFilter:
     def sigma(self) -> tuple[float, float, float]:
         """Standard deviations of the bias estimate (x_m, y_m, yaw_rad)."""
         return tuple(float(v) for v in np.sqrt(np.diag(self.covariance)))
+
+
+class BiasCorrectedSensor:
+    """A pose sensor whose readings have a :class:`PoseBiasFilter`'s current estimate taken off.
+
+    Args:
+        sensor: anything with ``read() -> (x_m, y_m, yaw_rad)``, the raw sensor.
+        bias: the filter; its estimate may change between readings (the next one uses it).
+    """
+
+    def __init__(self, sensor, bias: PoseBiasFilter) -> None:
+        self._sensor = sensor
+        self.bias = bias
+
+    def read(self) -> tuple[float, float, float]:
+        """One reading (x_m, y_m, yaw_rad) with the estimated bias taken off."""
+        return self.bias.correct(self._sensor.read())

@@ -26,6 +26,7 @@ from legocli.mission.drive import MotionInterrupted
 from legocli.mission.log import MissionLog
 from legocli.mission.look import LookResult, Seen, in_area, with_probabilities
 from legocli.mission.pick import GraspPlan, pick, plan_grasp, plan_measured_grasp, store
+from legocli.mission.relocalize import LookFrame, Relocalizer
 from legocli.mission.results import AreaVisit, BrickReport
 from legocli.mission.rig import Rig
 from legocli.mission.task import FAILED, HELD, SEEN, SLIPPED, STORED, BrickTask
@@ -51,6 +52,8 @@ class BrickHandler:
         self.log = log
         self.cfg = rig.cfg
         self.tasks: list[BrickTask] = []
+        self.landmarks = Relocalizer(rig, log)  # the baskets' rims correct a biased pose sensor
+        self._look_frame: LookFrame | None = None  # the frame of the latest area look, for its reports
 
     # --- looking -----------------------------------------------------------------------------
     def visit(self, area: int) -> LookResult:
@@ -71,7 +74,9 @@ class BrickHandler:
         est = rig.loop.relocalize(self.cfg.base.relocalize_time_s)
         est_pose = (est.x_m, est.y_m, est.yaw_rad)
         log.event("arrived", f"area {area} at ({est.x_m:.3f}, {est.y_m:.3f})", area)
+        self._look_frame = self.landmarks.frame(est_pose)
         look = self._look(est_pose)
+        self.landmarks.observe(look.upper_depth_m, est_pose, self.cfg.base.relocalize_time_s)
         rig.trace.on_look(rig.loop.mission_time_s, area, look, self.cfg.cameras)
         log.stop(
             AreaVisit(
@@ -109,6 +114,7 @@ class BrickHandler:
             )
         )
         self.tasks.append(task)
+        self.landmarks.track(task, self._look_frame)
         x, y = seen.xy_world_m
         self.log.event("classified", f"area {area}: class {seen.class_index} ({seen.pose}) at ({x:.4f}, {y:.4f})", area)
         return task
@@ -228,6 +234,7 @@ class BrickHandler:
                 return
             est = rig.estimated_pose()
             before_m, _ = rig.eyes.upper_depth(rig.scene, est, rig.faults.perturb_image)
+            est = self.landmarks.observe(before_m, est, cfg.base.arrival_check_time_s)
             release_xy = rig.faults.release_point(basket_xy, est[:2])
             stored = store(rig.arm, rig.grasp, est, basket_xy, cfg.baskets, release_xy)
             if not stored.success:

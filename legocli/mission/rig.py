@@ -21,6 +21,7 @@ import numpy as np
 
 from legocli.config import Config
 from legocli.control.estimator import PoseEstimate
+from legocli.control.pose_bias import BiasCorrectedSensor, PoseBiasFilter
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
@@ -116,6 +117,9 @@ class Rig:
         faults: the fault injector, or :class:`NoFaults`.
         trace: the observer (the trace's recorder, a live view), or :class:`NoTrace`; it only reads
             what the loop hands it.
+        pose_bias: the estimate of the pose sensor's bias taken off its readings, which looks at
+            the baskets update (:mod:`legocli.mission.relocalize`); None without baskets or with
+            ``base.landmark_relocalization`` off.
     """
 
     cfg: Config
@@ -132,6 +136,7 @@ class Rig:
     grasp: Grasp
     faults: FaultInjector | NoFaults
     trace: object
+    pose_bias: PoseBiasFilter | None = None
 
     def estimated_pose(self) -> tuple[float, float, float]:
         """The base's estimated pose (x m, y m, yaw rad), never ground truth."""
@@ -175,6 +180,10 @@ def build_rig(
         if cfg.faults.enabled:
             faults = FaultInjector(scene, robot, cfg.faults, child_rng(seed, FAULT_STREAM))
         sensor = faults.wrap_pose_sensor(sensor)
+        pose_bias = None
+        if needs.baskets and cfg.base.landmark_relocalization:
+            pose_bias = PoseBiasFilter()
+            sensor = BiasCorrectedSensor(sensor, pose_bias)
         loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
         if cfg.faults.enabled:  # the null injector has nothing to advance: no call at every step
             loop.on_step.append(lambda loop: faults.on_control_step(loop.mission_time_s))
@@ -192,4 +201,5 @@ def build_rig(
             trace = recorder_factory(scene)
             loop.on_step.append(trace.on_control_step)
             trace.on_control_step(loop)
-        yield Rig(cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, grasp, faults, trace)
+        parts = (cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, grasp, faults, trace)
+        yield Rig(*parts, pose_bias)
