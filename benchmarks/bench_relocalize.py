@@ -17,6 +17,7 @@ import argparse
 import dataclasses
 import json
 import math
+import re
 import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -36,11 +37,19 @@ def one(args: tuple[int, str, tuple[str, ...]]) -> dict:
     cfg = cfg.replace(trace=dataclasses.replace(cfg.trace, enabled=False))
     inputs = load_inputs(cfg, seed)
     t0 = time.perf_counter()
-    result = Episode(cfg, inputs.map_spec, inputs.world, seed).run()
+    rigs = []
+    result = Episode(cfg, inputs.map_spec, inputs.world, seed, on_ready=rigs.append).run()
     wall = time.perf_counter() - t0
     s = build_summary(result, inputs.world, cfg, inputs.map_path, "bench")
     bricks = [b for b in s["bricks"] if b["true_class"] is not None]
+    # The injected bias, from the faults' record (scoring only), against the robot's final estimate.
+    true_bias = next((_bias(f["detail"]) for f in result.faults if f["kind"] == "pose_bias"), (0.0, 0.0, 0.0))
+    est_bias = (0.0, 0.0, 0.0) if rigs[0].pose_bias is None else tuple(float(v) for v in rigs[0].pose_bias.bias)
+    first_fix = min((e.time_s for e in result.events if e.kind == "relocalized"), default=math.inf)
     return {
+        "bias_error_m": math.dist(true_bias[:2], est_bias[:2]),
+        "bias_yaw_error_rad": abs(true_bias[2] - est_bias[2]),
+        "stop_errors_after_fix_m": [st["estimate_error_m"] for st in s["stops"] if st["arrival_time_s"] > first_fix],
         "seed": seed,
         "brick_errors_m": [b["localization_error_m"] for b in s["bricks"] if b["localization_error_m"] is not None],
         "stop_errors_m": [st["estimate_error_m"] for st in s["stops"]],
@@ -52,6 +61,11 @@ def one(args: tuple[int, str, tuple[str, ...]]) -> dict:
         "wall_s": wall,
         "relocalized": sum(1 for e in result.events if e.kind == "relocalized"),
     }
+
+
+def _bias(detail: str) -> tuple[float, float, float]:
+    """The bias of the injector's record ``pose sensor bias (+0.0071 m, -0.0070 m, +0.0100 rad)``."""
+    return tuple(float(v) for v in re.findall(r"[-+]\d+\.\d+", detail)[:3])
 
 
 def _q(values: list[float], q: float) -> float:
@@ -90,6 +104,19 @@ def main() -> None:
         f"base pose estimate at area stops: position median {1000 * statistics.median(stops):.1f} mm, "
         f"max {1000 * max(stops):.1f} mm; heading median {1000 * statistics.median(yaws):.1f} mrad, "
         f"max {1000 * max(yaws):.1f} mrad ({len(stops)} stops)"
+    )
+    after = [e for r in rows for e in r["stop_errors_after_fix_m"]]
+    if after:
+        print(
+            f"  of which after the first landmark fix: position median {1000 * statistics.median(after):.1f} mm, "
+            f"max {1000 * max(after):.1f} mm ({len(after)} stops)"
+        )
+    bias = [r["bias_error_m"] for r in rows]
+    bias_yaw = [r["bias_yaw_error_rad"] for r in rows]
+    print(
+        f"final bias estimate against the injected bias: position median {1000 * statistics.median(bias):.1f} mm, "
+        f"max {1000 * max(bias):.1f} mm; heading median {1000 * statistics.median(bias_yaw):.1f} mrad, "
+        f"max {1000 * max(bias_yaw):.1f} mrad"
     )
     right, total = sum(r["right"] for r in rows), sum(r["bricks"] for r in rows)
     fixes = sum(r["relocalized"] for r in rows)
