@@ -144,3 +144,17 @@ def test_a_view_without_a_rim_changes_nothing(basket_view):
     est = rig.estimated_pose()
     assert Relocalizer(rig, log).observe(np.zeros_like(depth), est, 0.5) == est  # a frame lost by the camera
     assert not rig.pose_bias.bias.any() and not log.events
+
+
+def test_an_unbiased_sensor_is_left_alone(basket_view):
+    # The look measures a bias of about nothing: the estimate is kept, not taken off the readings,
+    # so the pose and the reports gain no noise of its own.
+    depth, true = basket_view
+    rig, log = _rig(true, PoseBiasFilter()), _Log()
+    relocalizer = Relocalizer(rig, log)
+    task = BrickTask(_report((1.0, 2.0)))
+    relocalizer.track(task, None)
+    assert relocalizer.observe(depth, true, CFG.base.arrival_check_time_s) == true
+    assert rig.pose_bias.accepted == 1 and not rig.pose_bias.significant
+    assert rig.pose_bias.applied == (0.0, 0.0, 0.0) and task.report.estimated_xy_m == (1.0, 2.0)
+    assert [kind for kind, _ in log.events] == ["relocalized"] and "not significant" in log.events[0][1]

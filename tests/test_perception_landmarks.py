@@ -149,3 +149,16 @@ def test_the_bias_filter_fuses_looks_refuses_an_outlier_and_corrects_anywhere():
     raw = (2.0 + bias[0], 1.0 + bias[1], 0.3 + bias[2])
     assert f.correct(raw) == pytest.approx((2.0, 1.0, 0.3), abs=0.0015)
     assert PoseBiasFilter().correct((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
+
+
+def test_the_bias_filter_takes_off_only_a_significant_bias():
+    rng = np.random.default_rng(4)
+    sd = np.array([0.003, 0.003, 0.003])
+    unbiased = PoseBiasFilter()
+    for _ in range(8):  # looks at an unbiased sensor, as noisy as the filter is told
+        true = rng.uniform(-3, 3, size=3)
+        assert unbiased.update(tuple(true + rng.normal(size=3) * sd), tuple(true), np.diag(sd**2))
+    assert not unbiased.significant and unbiased.correct((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
+    biased = PoseBiasFilter()
+    biased.update((0.01, 0.0, 0.01), (0.0, 0.0, 0.0), np.diag(sd**2))
+    assert biased.significant and biased.applied == pytest.approx((0.01, 0.0, 0.01), abs=1e-4)

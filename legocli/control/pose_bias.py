@@ -7,7 +7,9 @@ landmark says. :class:`PoseBiasFilter` fuses those measurements as a Kalman filt
 (plus, optionally, a random walk of ``drift_sigma`` per square-root second), refusing one that is
 too far from the others to be the same bias (a landmark mistaken for another, a frame taken while
 the base was still moving). :meth:`PoseBiasFilter.correct` then takes the estimated bias off any
-raw pose, also where no landmark is in view (the areas).
+raw pose, also where no landmark is in view (the areas), but only once the estimate is significant:
+while the hypothesis "no bias" explains the looks (a chi-square test at 1 %), nothing is taken off,
+since an unbiased sensor corrected by an estimate of nothing gains only that estimate's noise.
 
 The bias is additive in ``(x, y, yaw)``, as the sensor's error is; pass raw poses (estimates from
 the uncorrected sensor), never already-corrected ones. Reference: Thrun, Burgard and Fox,
@@ -29,6 +31,9 @@ class PoseBiasFilter:
             what the sensor's specification allows.
         gate_sigma: a measurement farther than this many standard deviations (Mahalanobis) from
             the estimate is refused.
+        significance_chi2: the estimate is taken off the readings once its squared Mahalanobis
+            distance from zero exceeds this (and from then on): 11.34 is the 99th percentile of the
+            chi-square distribution with 3 degrees of freedom.
         drift_sigma: random-walk growth of the bias per square-root second (x_m, y_m, yaw_rad);
             zeros for a constant bias.
     """
@@ -38,10 +43,13 @@ class PoseBiasFilter:
         prior_sigma: tuple[float, float, float] = (0.03, 0.03, 0.03),
         gate_sigma: float = 4.0,
         drift_sigma: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        significance_chi2: float = 11.34,
     ) -> None:
         self.bias = np.zeros(3)
         self.covariance = np.diag(np.square(np.asarray(prior_sigma, dtype=float)))
         self.gate_sigma = gate_sigma
+        self.significance_chi2 = significance_chi2
+        self.significant = False
         self._drift = np.square(np.asarray(drift_sigma, dtype=float))
         self._time_s: float | None = None
         self.accepted = 0
@@ -79,6 +87,8 @@ class PoseBiasFilter:
         self.covariance = (np.eye(3) - K) @ self.covariance
         self.covariance = (self.covariance + self.covariance.T) / 2.0
         self.accepted += 1
+        chi2 = float(self.bias @ np.linalg.solve(self.covariance, self.bias))
+        self.significant = self.significant or chi2 > self.significance_chi2
         return True
 
     def _predict(self, time_s: float | None) -> None:
@@ -88,9 +98,14 @@ class PoseBiasFilter:
             self.covariance = self.covariance + np.diag(self._drift * (time_s - self._time_s))
         self._time_s = time_s
 
+    @property
+    def applied(self) -> tuple[float, float, float]:
+        """The bias :meth:`correct` takes off (x_m, y_m, yaw_rad): the estimate once significant, else zeros."""
+        return tuple(float(v) for v in self.bias) if self.significant else (0.0, 0.0, 0.0)
+
     def correct(self, raw_pose: tuple[float, float, float]) -> tuple[float, float, float]:
-        """A raw pose with the estimated bias taken off."""
-        bx, by, byaw = (float(v) for v in self.bias)
+        """A raw pose with the :attr:`applied` bias taken off."""
+        bx, by, byaw = self.applied
         return (raw_pose[0] - bx, raw_pose[1] - by, raw_pose[2] - byaw)
 
     @property

@@ -7,9 +7,10 @@ positions, so whenever an upper-camera depth image shows a basket's rim (the dro
 image at every basket stop; an area look that happens to show one),
 :func:`legocli.perception.landmarks.relocalize_from_boxes` fits where the base really was, and the
 raw estimate minus that pose measures ``b``. :class:`legocli.control.pose_bias.PoseBiasFilter`
-fuses those measurements; the rig's :class:`~legocli.control.pose_bias.BiasCorrectedSensor` takes
-its estimate off every reading, so every decision and every projection of what the cameras see uses
-the corrected pose. When the estimate changes, the control loop's estimate is moved by the change at
+fuses those measurements; once its estimate is significant (an unbiased sensor is left alone: an
+estimate of nothing would only add its own noise), the rig's
+:class:`~legocli.control.pose_bias.BiasCorrectedSensor` takes it off every reading, so every decision
+and every projection of what the cameras see uses the corrected pose. When the estimate changes, the control loop's estimate is moved by the change at
 once (it would otherwise take the estimator's time constant to follow), and the brick reports made
 so far are re-projected: each was placed through the pose estimated at its look, which, with the
 bias known better now, is moved to ``raw - b_new`` (the reports made before the first basket stop are
@@ -82,7 +83,7 @@ class Relocalizer:
 
     def frame(self, est_pose: tuple[float, float, float]) -> LookFrame:
         """The frame of a look taken now at ``est_pose``."""
-        bias = (0.0, 0.0, 0.0) if self.filter is None else tuple(float(v) for v in self.filter.bias)
+        bias = (0.0, 0.0, 0.0) if self.filter is None else self.filter.applied
         return LookFrame(tuple(float(v) for v in est_pose), bias)
 
     def observe(
@@ -105,7 +106,7 @@ class Relocalizer:
         c = relocalize_from_boxes(depth_m, eyes.upper_model, eyes.T_base_upper, est_pose, self.boxes)
         if not c.found:
             return est_pose
-        before = self.filter.bias.copy()
+        before = np.array(self.filter.applied)
         covariance = c.covariance + np.diag(np.square(self._estimate_sigma(averaged_s)))
         dx, dy, dyaw = c.offset
         seen = f"basket {c.landmark}'s rim ({c.points} points): pose off by ({1000 * dx:+.1f}, {1000 * dy:+.1f}) mm"
@@ -114,17 +115,17 @@ class Relocalizer:
         if not self.filter.update(self.frame(est_pose).raw_pose, c.corrected_pose, covariance, loop.mission_time_s):
             self.log.event("landmark_refused", f"{seen}: too far from the bias estimate, not used")
             return est_pose
-        delta = self.filter.bias - before
-        p = loop.pose
-        loop.estimator.reset(p.x_m - delta[0], p.y_m - delta[1], p.yaw_rad - delta[2])
-        for task, report, frame in self._tracked:
-            task.report = self._in_current_frame(report, frame)
+        delta = np.array(self.filter.applied) - before
+        if delta.any():
+            p = loop.pose
+            loop.estimator.reset(p.x_m - delta[0], p.y_m - delta[1], p.yaw_rad - delta[2])
+            for task, report, frame in self._tracked:
+                task.report = self._in_current_frame(report, frame)
         bx, by, byaw = (1000 * float(v) for v in self.filter.bias)
         sx, _, syaw = (1000 * v for v in self.filter.sigma)
-        self.log.event(
-            "relocalized",
-            f"{seen}; sensor bias now ({bx:+.1f}, {by:+.1f}) mm {byaw:+.1f} mrad, sigma {sx:.1f} mm {syaw:.1f} mrad",
-        )
+        used = "taken off" if self.filter.significant else "not significant: not taken off"
+        bias = f"sensor bias ({bx:+.1f}, {by:+.1f}) mm {byaw:+.1f} mrad, sigma {sx:.1f} mm {syaw:.1f} mrad"
+        self.log.event("relocalized", f"{seen}; {bias}, {used}")
         return (est_pose[0] - float(delta[0]), est_pose[1] - float(delta[1]), est_pose[2] - float(delta[2]))
 
     def track(self, task: BrickTask, frame: LookFrame | None) -> None:
@@ -138,6 +139,8 @@ class Relocalizer:
     def _in_current_frame(self, report: BrickReport, frame: LookFrame) -> BrickReport:
         """A report made at a look, moved to where the current bias estimate says the base was then."""
         now = self.frame(frame.est_pose).bias
+        if now == frame.bias:
+            return report
         corrected = tuple(r - b for r, b in zip(frame.raw_pose, now, strict=True))
         dyaw = corrected[2] - frame.est_pose[2]
         grasp_yaw = report.grasp_yaw_rad

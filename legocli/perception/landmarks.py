@@ -174,8 +174,11 @@ def relocalize_from_boxes(
     s = settings or LandmarkSettings()
     points = image_points(depth_m, camera, se3_from_se2(*est_pose) @ T_base_camera)
     best: tuple[int, np.ndarray] | None = None
+    bands: dict[float, np.ndarray] = {}  # the rim-height points, once per wall height (all baskets alike)
     for k, box in enumerate(landmarks):
-        pts = rim_points(points, box.wall_height_m, s)
+        if box.wall_height_m not in bands:
+            bands[box.wall_height_m] = rim_points(points, box.wall_height_m, s)
+        pts = bands[box.wall_height_m]
         local = _to_box(pts[:, :2], box)
         reach = box.inner_half_m + box.wall_thickness_m + s.search_margin_m
         near = pts[np.max(np.abs(local), axis=1) <= reach, :2]
