@@ -10,11 +10,11 @@ raw estimate minus that pose measures ``b``. :class:`legocli.control.pose_bias.P
 fuses those measurements; once its estimate is significant (an unbiased sensor is left alone: an
 estimate of nothing would only add its own noise), the rig's
 :class:`~legocli.control.pose_bias.BiasCorrectedSensor` takes it off every reading, so every decision
-and every projection of what the cameras see uses the corrected pose. When the estimate changes, the control loop's estimate is moved by the change at
-once (it would otherwise take the estimator's time constant to follow), and the brick reports made
-so far are re-projected: each was placed through the pose estimated at its look, which, with the
-bias known better now, is moved to ``raw - b_new`` (the reports made before the first basket stop are
-as accurate as the later ones at the end).
+and every projection of what the cameras see uses the corrected pose. When the estimate changes,
+the control loop's estimate is moved by the change at once (it would otherwise take the estimator's
+time constant to follow), and the brick reports made so far are re-projected: each was placed
+through the pose estimated at its look, which, with the bias known better now, is moved to
+``raw - b_new`` (the reports made before the first basket stop end as accurate as the later ones).
 
 Only the robot's own signals are read: the upper camera's depth, the map, its pose estimate.
 """
