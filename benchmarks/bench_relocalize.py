@@ -44,7 +44,7 @@ def one(args: tuple[int, str, tuple[str, ...]]) -> dict:
     bricks = [b for b in s["bricks"] if b["true_class"] is not None]
     # The injected bias, from the faults' record (scoring only), against the robot's final estimate.
     true_bias = next((_bias(f["detail"]) for f in result.faults if f["kind"] == "pose_bias"), (0.0, 0.0, 0.0))
-    est_bias = (0.0, 0.0, 0.0) if rigs[0].pose_bias is None else tuple(float(v) for v in rigs[0].pose_bias.bias)
+    est_bias = (0.0, 0.0, 0.0) if rigs[0].pose_bias is None else rigs[0].pose_bias.applied
     first_fix = min((e.time_s for e in result.events if e.kind == "relocalized"), default=math.inf)
     return {
         "bias_error_m": math.dist(true_bias[:2], est_bias[:2]),
@@ -114,7 +114,8 @@ def main() -> None:
     bias = [r["bias_error_m"] for r in rows]
     bias_yaw = [r["bias_yaw_error_rad"] for r in rows]
     print(
-        f"final bias estimate against the injected bias: position median {1000 * statistics.median(bias):.1f} mm, "
+        "bias taken off the readings at the end, against the injected one: "
+        f"position median {1000 * statistics.median(bias):.1f} mm, "
         f"max {1000 * max(bias):.1f} mm; heading median {1000 * statistics.median(bias_yaw):.1f} mrad, "
         f"max {1000 * max(bias_yaw):.1f} mrad"
     )
