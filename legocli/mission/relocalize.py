@@ -109,8 +109,8 @@ class Relocalizer:
         before = np.array(self.filter.applied)
         covariance = c.covariance + np.diag(np.square(self._estimate_sigma(averaged_s)))
         dx, dy, dyaw = c.offset
-        seen = f"basket {c.landmark}'s rim ({c.points} points): pose off by ({1000 * dx:+.1f}, {1000 * dy:+.1f}) mm"
-        seen += f" {1000 * dyaw:+.1f} mrad"
+        seen = f"rim of the basket of class {c.landmark} ({c.points} points): "
+        seen += f"pose off by ({1000 * dx:+.1f}, {1000 * dy:+.1f}) mm {1000 * dyaw:+.1f} mrad"
         loop = self.rig.loop
         if not self.filter.update(self.frame(est_pose).raw_pose, c.corrected_pose, covariance, loop.mission_time_s):
             self.log.event("landmark_refused", f"{seen}: too far from the bias estimate, not used")
