@@ -27,12 +27,20 @@ from legocli.mission.arm import GRIPPER_MAX_OPENING_M
 from legocli.mission.drive import MotionInterrupted
 from legocli.mission.log import MissionLog
 from legocli.mission.look import LookResult, Seen, in_area, with_probabilities
-from legocli.mission.pick import GraspPlan, pick, plan_grasp, plan_measured_grasp, store
+from legocli.mission.pick import grasp_plan_for, pick, store
+from legocli.mission.relocalize import LookFrame, Relocalizer
 from legocli.mission.results import AreaVisit, BrickReport
 from legocli.mission.rig import Rig
-from legocli.mission.search import fresh_look, fresh_upper_depth, in_an_area, known_bricks, nearest, search
+from legocli.mission.search import (
+    check_landing,
+    fresh_look,
+    fresh_upper_depth,
+    in_an_area,
+    known_bricks,
+    nearest,
+    search,
+)
 from legocli.mission.task import FAILED, HELD, SEEN, SLIPPED, STORED, BrickTask
-from legocli.perception.dropcheck import check_drop
 from legocli.planning.turn_drive_turn import stop_pose_facing
 
 MOVED_EVENT_M = 0.005
@@ -54,6 +62,8 @@ class BrickHandler:
         self.log = log
         self.cfg = rig.cfg
         self.tasks: list[BrickTask] = []
+        self.landmarks = Relocalizer(rig, log)  # the baskets' rims correct a biased pose sensor
+        self._look_frame: LookFrame | None = None  # the frame of the latest area look, for its reports
 
     # --- looking -----------------------------------------------------------------------------
     def visit(self, area: int) -> LookResult:
@@ -74,7 +84,9 @@ class BrickHandler:
         est = rig.loop.relocalize(self.cfg.base.relocalize_time_s)
         est_pose = (est.x_m, est.y_m, est.yaw_rad)
         log.event("arrived", f"area {area} at ({est.x_m:.3f}, {est.y_m:.3f})", area)
+        self._look_frame = self.landmarks.frame(est_pose)
         look = self._look(est_pose)
+        self.landmarks.observe(look.upper_depth_m, est_pose, self.cfg.base.relocalize_time_s)
         rig.trace.on_look(rig.loop.mission_time_s, area, look, self.cfg.cameras)
         log.stop(
             AreaVisit(
@@ -112,6 +124,7 @@ class BrickHandler:
             )
         )
         self.tasks.append(task)
+        self.landmarks.track(task, self._look_frame)
         x, y = seen.xy_world_m
         self.log.event("classified", f"area {area}: class {seen.class_index} ({seen.pose}) at ({x:.4f}, {y:.4f})", area)
         return task
@@ -189,7 +202,7 @@ class BrickHandler:
             self.fail(task, "not seen again where it was before picking, nor found around it")
             return
         area, cls = rep.area, rep.estimated_class
-        picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), self._grasp_plan(task))
+        picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), grasp_plan_for(task.report, task.view, self.cfg.arm))
         attempts, arm_time = 1, picked.duration_s
         while not picked.success and attempts < cfg.arm.max_pick_attempts:
             # Bounded retry: re-localize (the base may have crept), look again (the miss may have
@@ -200,7 +213,9 @@ class BrickHandler:
             if not self._relook(task, match_class) and not self._search_again(task, match_class, fallen_m):
                 self.fail(task, f"not seen again after a failed grasp ({picked.reason}), nor found around it")
                 return
-            picked = pick(rig.arm, rig.gripper, rig.estimated_pose(), self._grasp_plan(task))
+            picked = pick(
+                rig.arm, rig.gripper, rig.estimated_pose(), grasp_plan_for(task.report, task.view, self.cfg.arm)
+            )
             attempts += 1
             arm_time += picked.duration_s
         if not picked.success:
@@ -231,23 +246,13 @@ class BrickHandler:
                 task.state = SLIPPED
                 return
             before_m, _ = fresh_upper_depth(rig, self.log)
-            stored = store(rig.arm, rig.estimated_pose(), basket_xy, cfg.baskets)
+            est = self.landmarks.observe(before_m, rig.estimated_pose(), cfg.base.arrival_check_time_s)
+            stored = store(rig.arm, est, basket_xy, cfg.baskets)
             if not stored.success:
                 self.fail(task, f"store failed: {stored.reason}")
                 return
             task.drops += 1
-            after_m, T_world_upper_est = fresh_upper_depth(rig, self.log)
-            v = cfg.vision
-            check = check_drop(
-                before_m,
-                after_m,
-                rig.eyes.upper_model,
-                T_world_upper_est,
-                basket_xy,
-                cfg.baskets.inner_size_m,
-                v.drop_check_min_rise_m,
-                v.drop_check_min_px,
-            )
+            check = check_landing(rig, self.log, before_m, basket_xy)
             task.arm_time_s = round((task.arm_time_s or 0.0) + stored.duration_s, 6)
             if check.landed == "in_basket":
                 task.outcome, task.state = "stored", STORED
@@ -383,18 +388,3 @@ class BrickHandler:
             )
         task.view = s
         return True
-
-    def _grasp_plan(self, task: BrickTask) -> GraspPlan:
-        """The grasp of a brick from its latest view: perception's measured grasp, or the
-        catalogue's for its class and pose."""
-        rep, v = task.report, task.view
-        if v is not None:
-            xy, yaw, pose = v.xy_world_m, v.yaw_rad, v.pose
-            measured = (v.grasp_width_m, v.grasp_yaw_rad, v.top_height_m)
-        else:
-            xy, yaw, pose = rep.estimated_xy_m, rep.estimated_yaw_rad, rep.estimated_pose
-            measured = (rep.grasp_width_m, rep.grasp_yaw_rad, rep.top_height_m)
-        if all(m is not None and math.isfinite(m) for m in measured):
-            width, closing_yaw, top = measured
-            return plan_measured_grasp(xy, closing_yaw, width, top, self.cfg.arm)
-        return plan_grasp(xy, yaw, rep.estimated_class, pose, self.cfg.arm)

@@ -163,3 +163,18 @@ def store(arm: ArmDriver, est_pose: tuple[float, float, float], basket_xy_m, bas
     arm.set_gripper(GRIPPER_MAX_OPENING_M)  # the simulator's grip lets go as the fingers open
     arm.carry(free=True)
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
+
+
+def grasp_plan_for(report, view, cfg: ArmConfig) -> GraspPlan:
+    """The grasp of a reported brick from its latest view (``view``, or None for the report's own):
+    perception's measured grasp when it has one, else the catalogue's for its class and pose."""
+    if view is not None:
+        xy, yaw, pose = view.xy_world_m, view.yaw_rad, view.pose
+        measured = (view.grasp_width_m, view.grasp_yaw_rad, view.top_height_m)
+    else:
+        xy, yaw, pose = report.estimated_xy_m, report.estimated_yaw_rad, report.estimated_pose
+        measured = (report.grasp_width_m, report.grasp_yaw_rad, report.top_height_m)
+    if all(m is not None and math.isfinite(m) for m in measured):
+        width, closing_yaw, top = measured
+        return plan_measured_grasp(xy, closing_yaw, width, top, cfg)
+    return plan_grasp(xy, yaw, report.estimated_class, pose, cfg)

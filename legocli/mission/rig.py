@@ -27,6 +27,7 @@ import numpy as np
 
 from legocli.config import Config
 from legocli.control.estimator import PoseEstimate
+from legocli.control.pose_bias import BiasCorrectedSensor, PoseBiasFilter
 from legocli.formats.mapfile import MapSpec
 from legocli.formats.world import WorldSpec
 from legocli.kinematics.names import CARRY_Q_RAD
@@ -117,6 +118,9 @@ class Rig:
             it (pose sensor, images) and its summary.
         trace: the observer (the trace's recorder, a live view), or :class:`NoTrace`; it only reads
             what the loop hands it.
+        pose_bias: the estimate of the pose sensor's bias taken off its readings, which looks at
+            the baskets update (:mod:`legocli.mission.relocalize`); None without baskets or with
+            ``base.landmark_relocalization`` off.
     """
 
     cfg: Config
@@ -134,6 +138,7 @@ class Rig:
     grip: FrictionGrasp
     faults: FaultScheduler | NoFaults
     trace: object
+    pose_bias: PoseBiasFilter | None = None
 
     def estimated_pose(self) -> tuple[float, float, float]:
         """The base's estimated pose (x m, y m, yaw rad), never ground truth."""
@@ -178,6 +183,10 @@ def build_rig(
         if cfg.faults.enabled:
             faults = FaultScheduler(scene, robot, cfg.faults, child_rng(seed, FAULT_STREAM))
         sensor = faults.wrap_pose_sensor(sensor)
+        pose_bias = None
+        if needs.baskets and cfg.base.landmark_relocalization:
+            pose_bias = PoseBiasFilter()
+            sensor = BiasCorrectedSensor(sensor, pose_bias)
         loop = ControlLoop(cfg, scene, sensor, PoseEstimate(sx, sy, cfg.base.start_yaw_rad))
         gripper = GripperSensor(robot)
         driver = BaseDriver(loop, cfg.base)
@@ -199,6 +208,21 @@ def build_rig(
             trace = recorder_factory(scene)
             loop.on_step.append(trace.on_control_step)
             trace.on_control_step(loop)
-        yield Rig(
-            cfg, map_spec, world, rng, scene, robot, sensor, loop, driver, eyes, arm, gripper, grasp, faults, trace
+        parts = (
+            cfg,
+            map_spec,
+            world,
+            rng,
+            scene,
+            robot,
+            sensor,
+            loop,
+            driver,
+            eyes,
+            arm,
+            gripper,
+            grasp,
+            faults,
+            trace,
         )
+        yield Rig(*parts, pose_bias)

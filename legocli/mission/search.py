@@ -26,6 +26,7 @@ import numpy as np
 from legocli.mission.approach import approach_point
 from legocli.mission.look import LookResult, Seen, in_area
 from legocli.mission.task import SEEN
+from legocli.perception.dropcheck import DropCheck, check_drop
 
 NO_DATA_FRACTION = 0.5
 """A depth image with fewer valid (positive) pixels than this share holds no data: the floor fills
@@ -81,6 +82,23 @@ def fresh_upper_depth(rig, log) -> tuple[np.ndarray, np.ndarray]:
         return rig.eyes.upper_depth(rig.scene, rig.estimated_pose(), rig.faults.perturb_image)
 
     return fresh(rig, log, capture, lambda shot: shot[0])
+
+
+def check_landing(rig, log, before_m: np.ndarray, basket_xy: tuple[float, float]) -> DropCheck:
+    """Where a released brick landed: the upper camera's depth now against ``before_m`` (taken at
+    the same stop before the release), registered on the basket's rim."""
+    after_m, T_world_upper_est = fresh_upper_depth(rig, log)
+    v = rig.cfg.vision
+    return check_drop(
+        before_m,
+        after_m,
+        rig.eyes.upper_model,
+        T_world_upper_est,
+        basket_xy,
+        rig.cfg.baskets.inner_size_m,
+        v.drop_check_min_rise_m,
+        v.drop_check_min_px,
+    )
 
 
 def search(
