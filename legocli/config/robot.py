@@ -41,8 +41,11 @@ class SimConfig:
     control_dt_s: Positive = 1.0 / 60.0
     solver_iterations: PositiveInt = 10
     brick_sleeping: bool = True
-    # 2: steady phases run at 60 Hz, the ramps (where wheel contacts need it) at 120 Hz.
-    steady_stride: PositiveInt = 2
+    # 1: every step at 120 Hz. With 2 (steady phases at 60 Hz, ramps at 120 Hz) a settled brick
+    # resting upside down on its studs creeps across the floor (seed 2118: 82 mm in 20 s against
+    # 1.6 mm at 120 Hz), so reports were up to 34 mm off the brick's placement; see
+    # tests/test_resting_bricks.py.
+    steady_stride: PositiveInt = 1
 
     def __post_init__(self) -> None:
         check_section(self, "sim")
