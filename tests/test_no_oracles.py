@@ -47,6 +47,7 @@ ALLOWED: dict[tuple[str, str], str] = {
     "placed with the estimated pose",
     ("mission/look.py", "client"): "rendering the simulated camera",
     ("mission/handler.py", "true_base_pose"): "AreaVisit.true_pose: recorded for scoring, never read back",
+    ("mission/handler.py", "brick_states"): "BrickTask.truth_when_seen: recorded for scoring, never read back",
     ("mission/episode.py", "brick_states"): "the bricks' final poses, for the score after the mission",
     ("mission/worldgen.py", "brick_states"): "settling a generated world before any mission runs",
     ("mission/watch.py", "client"): "the GUI's view of the scene",

@@ -77,6 +77,7 @@ class Episode:
             result.mission_time_s = rig.loop.mission_time_s
             result.mission_steps = rig.scene.steps - rig.loop.mission_start_step
             result.reports = [task.final_report() for task in handler.tasks]
+            result.truth_when_seen = [task.truth_when_seen for task in handler.tasks]
             log.event("end", "mission finished" if result.completed else "mission incomplete")
             result.faults = rig.faults.summary()
             result.final_bricks = [

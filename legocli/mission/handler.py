@@ -123,6 +123,7 @@ class BrickHandler:
                 top_height_m=seen.top_height_m,
             )
         )
+        task.truth_when_seen = [(s.position_m, s.orientation_xyzw) for s in self.rig.scene.brick_states()]  # score only
         self.tasks.append(task)
         self.landmarks.track(task, self._look_frame)
         x, y = seen.xy_world_m

@@ -62,6 +62,8 @@ class EpisodeResult:
     final_bricks: list[dict] = field(default_factory=list)
     route_length_m: float | None = None
     faults: list[dict] = field(default_factory=list)
+    truth_when_seen: list[list[tuple] | None] = field(default_factory=list)
+    """Per report, the bricks' true poses when it was made (scoring only; see ``BrickTask``)."""
 
     @property
     def completed(self) -> bool:

@@ -119,9 +119,16 @@ def score(result: EpisodeResult, world: WorldSpec, baskets_xy=(), basket_cfg=Non
             if with_baskets:
                 row["arm_time_s"] = rep.arm_time_s
                 row["outcome"] = rep.outcome
-        row["localization_error_m"] = (
-            math.dist(row["true_xy"], row["estimated_xy"]) if ri is not None and bi is not None else None
-        )
+        row["localization_error_m"] = None
+        if ri is not None and bi is not None:
+            # Against where the brick was when the robot saw it: a brick nudged afterwards (a fault)
+            # was reported rightly; the placement is the fallback for results without the record.
+            seen_truth = result.truth_when_seen[ri] if ri < len(result.truth_when_seen) else None
+            truth_xy = row["true_xy"]
+            if seen_truth is not None:
+                truth_xy = list(true_centre_xy(*seen_truth[bi], world.bricks[bi].brick_class))
+            row["true_xy_when_seen"] = truth_xy
+            row["localization_error_m"] = math.dist(truth_xy, row["estimated_xy"])
         row["correct_class"] = ri is not None and bi is not None and row["true_class"] == row["estimated_class"]
         bricks.append(row)
     stops = []

@@ -27,6 +27,9 @@ class BrickTask:
         arm_time_s: arm time of the latest pick plus the stores after it, s; None before a pick.
         outcome: ``reported``, ``picked``, ``stored``, or why the brick was given up.
         state: ``seen``, ``held``, ``slipped``, ``stored`` or ``failed``.
+        truth_when_seen: the bricks' true poses (position m, orientation xyzw of each brick's URDF
+            frame, in world order) when the report was made: recorded for scoring (a brick nudged
+            later is scored against where it was when seen), never read by the mission.
     """
 
     report: BrickReport
@@ -35,6 +38,7 @@ class BrickTask:
     arm_time_s: float | None = None
     outcome: str = "reported"
     state: str = SEEN
+    truth_when_seen: list[tuple] | None = None
 
     @property
     def holding(self) -> bool:
