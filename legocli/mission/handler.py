@@ -250,6 +250,7 @@ class BrickHandler:
             est = self.landmarks.observe(before_m, rig.estimated_pose(), cfg.base.arrival_check_time_s)
             stored = store(rig.arm, est, basket_xy, cfg.baskets)
             if not stored.success:
+                rig.arm.set_gripper(GRIPPER_MAX_OPENING_M)  # given up: let go of it, or it is carried on
                 self.fail(task, f"store failed: {stored.reason}")
                 return
             task.drops += 1
