@@ -38,9 +38,9 @@ FAULTS = click.option(
     type=click.Choice(list(FAULT_PROFILES)),
     default="none",
     show_default=True,
-    help="Fault profile: wheel slip, pose-sensor bias and noise, camera noise, blur and lighting, grasps that "
-    "slip, bricks nudged before a pick (profiles are described in legocli/config.py). Faults are seeded and "
-    "recorded in the outputs.",
+    help="Fault profile: wheel slip, pose-sensor bias and noise, camera noise, blur and lighting, and at random "
+    "times grasps that slip, bricks nudged anywhere, early releases near a basket and camera outages (profiles "
+    "are described in legocli/config/faults.py). Faults are seeded and recorded in the outputs.",
 )
 CLASSIFIER = click.option(
     "--classifier",

@@ -13,17 +13,24 @@ from legocli.cli import cli
 pytestmark = pytest.mark.slow
 
 
-@pytest.mark.parametrize(
-    "flags",
-    [
-        ["--faults", "default", "--classifier", "geometry"],
-        ["--classifier", "fused"],
-    ],
-    ids=["geometry-faults", "fused"],
-)
-def test_a_traced_run_and_its_untraced_rerun_match(flags, tmp_path):
+@pytest.mark.parametrize("faults", ["none", "default"])
+@pytest.mark.parametrize("classifier", ["geometry", "cnn", "fused"])
+def test_a_traced_run_and_its_untraced_rerun_match(classifier, faults, tmp_path):
     out = tmp_path / "run"
-    args = ["run", "-q", "--assignment", "1", "--seed", "7", *flags, "--out", str(out)]
+    args = [
+        "run",
+        "-q",
+        "--assignment",
+        "1",
+        "--seed",
+        "7",
+        "--classifier",
+        classifier,
+        "--faults",
+        faults,
+        "--out",
+        str(out),
+    ]
     result = CliRunner().invoke(cli, args)
     assert result.exit_code in (0, 1), result.output
     assert (out / "trace.mcap").is_file()
