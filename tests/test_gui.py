@@ -91,6 +91,14 @@ def test_window_changes_neither_the_physics_nor_the_camera_images():
     assert int(results["gui"].split()[2]) > 0  # the camera saw something
 
 
+def _png_bytes(rgb: np.ndarray) -> int:
+    """Size of the screenshot as a PNG: a detailed scene compresses less than an empty one."""
+    import cv2
+
+    ok, png = cv2.imencode(".png", np.ascontiguousarray(rgb[:, :, ::-1]))
+    return len(png) if ok else 0
+
+
 def _not_blank(rgb: np.ndarray) -> bool:
     """A window showing the scene: the black floor, the sky, and the robot and bricks in other colours."""
     pixels = rgb.reshape(-1, 3).astype(int)
@@ -117,7 +125,8 @@ def test_gui_run_shows_the_robot_in_a_window(tmp_path):
             while time.monotonic() < deadline and proc.poll() is None:
                 time.sleep(2.0)
                 rgb = screenshot(display)
-                if _not_blank(rgb):
+                # the first frames may show the floor and sky before the robot and bricks are drawn
+                if _not_blank(rgb) and _png_bytes(rgb) > 10_000:
                     break
             assert rgb is not None and _not_blank(rgb), proc.stderr.read().decode()[-2000:] if proc.poll() else ""
         finally:
