@@ -1,7 +1,7 @@
 """Aggregate statistics of a sweep: pure functions from per-seed summaries to numbers.
 
 Nothing here reads files, prints or depends on the machine, except the ``timing`` section, which
-gathers the wall-clock fields (:data:`legocli.mission.outputs.WALL_CLOCK_FIELDS`) so that the rest
+gathers the wall-clock fields (:data:`legocli.formats.summary_fields.WALL_CLOCK_FIELDS`) so that the rest
 of the aggregate is identical for the same seeds whatever ran them.
 
 Sources: the Wilson score interval is from E. B. Wilson, "Probable inference, the law of

@@ -22,6 +22,7 @@ import numpy as np
 from legocli import __version__
 from legocli.config import ROBOT_URDF, Config
 from legocli.formats.mapfile import MapSpec
+from legocli.formats.summary_fields import WALL_CLOCK_FIELDS
 from legocli.formats.world import WorldSpec, world_to_json
 from legocli.geometry.transforms import quat_multiply, quat_rotate
 from legocli.trace import messages as msg
@@ -31,14 +32,6 @@ from legocli.trace.scene_entities import brick_frame, estimate_entity, map_entit
 from legocli.trace.state import JointTree, KinematicState, joint_frames
 from legocli.trace.writer import TraceWriter
 
-WALL_CLOCK_FIELDS = (
-    "wall_time_s",
-    "setup_wall_time_s",
-    "real_time_factor",
-    "total_wall_time_s",
-    "total_real_time_factor",
-)
-"""Summary fields that depend on the machine; kept out of the trace (mirrors mission.outputs)."""
 SAMPLE_BATCH = 64
 """State samples buffered before they are converted and written together."""
 POSE_ERROR_RATE_HZ = 10.0

@@ -18,8 +18,8 @@ from typing import Any
 
 from legocli.config import Config, config_from_dict
 from legocli.errors import ConfigError, TraceFormatError
+from legocli.formats.summary_fields import WALL_CLOCK_FIELDS
 from legocli.trace.reader import Trace
-from legocli.trace.recorder import WALL_CLOCK_FIELDS
 
 IGNORED_SUMMARY_KEYS = ("command", "config", *WALL_CLOCK_FIELDS)
 """Summary keys that may differ between a run and its re-run (the re-run writes no trace)."""
