@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import pytest
 
 from legocli.mission.runner import load_inputs, make_config
 from legocli.sim.scene import Scene
@@ -36,7 +35,6 @@ def test_resting_bricks_stay_put_at_the_default_rate():
     assert max(creep) < 2.0, creep
 
 
-@pytest.mark.parametrize("stride", [2])
-def test_the_check_sees_creep_at_long_steps(stride):
+def test_the_check_sees_creep_at_long_steps():
     # the check itself can fail: at 2 dt the upside-down bricks of this world slide
-    assert max(_creep_mm(stride)) > 10.0
+    assert max(_creep_mm(2)) > 10.0

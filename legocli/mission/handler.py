@@ -250,7 +250,6 @@ class BrickHandler:
             est = self.landmarks.observe(before_m, rig.estimated_pose(), cfg.base.arrival_check_time_s)
             stored = store(rig.arm, est, basket_xy, cfg.baskets)
             if not stored.success:
-                rig.arm.set_gripper(GRIPPER_MAX_OPENING_M)  # given up: let go of it, or it is carried on
                 self.fail(task, f"store failed: {stored.reason}")
                 return
             task.drops += 1
@@ -318,7 +317,10 @@ class BrickHandler:
         return True
 
     def fail(self, task: BrickTask, reason: str) -> None:
-        """Give a brick up: its outcome says why, and the mission records the failure."""
+        """Give a brick up: its outcome says why, and the mission records the failure. A brick still
+        in the gripper is let go of, or it would be carried on as if it were being delivered."""
+        if task.holding:
+            self.rig.arm.set_gripper(GRIPPER_MAX_OPENING_M)
         task.outcome, task.state = reason, FAILED
         self.log.fail(reason, task.report.area)
 
