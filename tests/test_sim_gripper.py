@@ -18,7 +18,9 @@ def test_a_grasp_is_sensed_held_carried_and_its_slip_sensed_lost(brick_class, po
     with rig.scene:
         reading = rig.close()
         assert reading.holding and not reading.lost
-        assert reading.effort_n >= 0.8 * rig.robot.finger_force_n
+        # Detected while the motors pushed at their limit; since then the stand-in stops hold them.
+        assert max(r.effort_n for r in rig.readings) >= 0.8 * rig.robot.finger_force_n
+        assert rig.grasp.fingers_stopped
         assert reading.width_m == pytest.approx(rig.width_m, abs=0.0015)
         assert reading.opening_m > reading.target_m + 0.015  # stalled well short of the command
         assert rig.grasp.held == rig.body
@@ -66,7 +68,7 @@ def test_the_sensor_reads_only_the_finger_motors(monkeypatch):
     rig = grasp_rig(2)
     with rig.scene:
         assert rig.close().holding
-        sensor = GripperSensor(rig.robot)
+        sensor = rig.sensor
 
         def refuse(*args, **kwargs):
             raise AssertionError("the gripper sensor asked the simulator about bodies")
@@ -80,16 +82,24 @@ def test_the_sensor_reads_only_the_finger_motors(monkeypatch):
         assert reading.holding and reading.width_m == pytest.approx(rig.width_m, abs=0.0015)
 
 
-def test_the_grip_raises_the_solver_iterations_only_while_squeezing():
+def test_the_grip_raises_the_solver_iterations_only_while_the_fingers_squeeze_by_contact():
     rig = grasp_rig(2)
     with rig.scene:
         c = rig.scene.client
         normal = rig.scene.cfg.sim.solver_iterations
+        seen = []
+
+        def record():
+            stopped = rig.grasp.fingers_stopped
+            seen.append((stopped, pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"]))
+
         assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] == normal
-        rig.close()
-        assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] > normal
+        rig.close(on_step=record)
+        assert any(n > normal for stopped, n in seen if not stopped)  # closing and settling: contacts
+        assert seen[-1] == (True, normal)  # carried on the stand-in stops: the usual iterations
         for _ in range(30):
             rig.step(rig.q_grasp, 0.085)
+        assert not rig.grasp.fingers_stopped
         assert pb.getPhysicsEngineParameters(physicsClientId=c)["numSolverIterations"] == normal
 
 

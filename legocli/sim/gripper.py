@@ -6,19 +6,20 @@ Two parts, kept apart on purpose:
   say) reports from its own motor, and nothing else. It reads the finger joints' positions and
   velocities, the force the finger motors applied (PyBullet's applied joint motor torque), and the
   opening it was commanded to. From those alone it tells whether an object is held (the fingers
-  stalled short of the commanded opening while pushing at their force limit, Robotiq's "object
-  detected"), how wide it is (the opening where they stalled), and whether it was lost (the
-  fingers, still squeezing, closed past the width they held). It never asks the simulator what the
-  fingers touch.
+  stalled short of the commanded opening after pushing at their force limit, Robotiq's "object
+  detected", which stays set while they stay stalled), how wide it is (the opening where they
+  stalled), and whether it was lost (the fingers, still closing, went past the width they held).
+  It never asks the simulator what the fingers touch.
 * :class:`FrictionGrasp` is the world's side: the simulator's stand-in for friction between finger
   pads and a brick. When both fingers squeeze one brick and have come to rest on it, it fixes the
   brick to the palm with a constraint, as legocli's grasp always has ("dynamic linking", report
   §3.2); when the fingers are commanded open past it, it lets go; :meth:`FrictionGrasp.drop` makes a grip fail (a slip,
-  an early release). The fingers keep squeezing the brick while it is attached, so when it leaves,
-  the sensor sees them close.
+  an early release). Once the pads have settled, the brick stops the fingers as joint limits
+  instead of by contact (the same rigid stop, at a third of the solver's cost); the motors keep
+  closing against it, so when it leaves, the sensor sees them close.
 
 Call :meth:`FrictionGrasp.update` every control step (the rig hangs it on the control loop); it
-also raises the physics solver's iterations while the fingers squeeze something (see
+also raises the physics solver's iterations while the fingers squeeze something by contact (see
 :data:`GRIP_SOLVER_ITERATIONS`).
 """
 
@@ -38,6 +39,10 @@ the heavy arm chain do not converge against a 100 g brick: measured on a standin
 (31 mm) squeezed at 20 N, the pads sank 12-15 mm into it, tipped it by up to 45 degrees and the
 motors reported 7-14 N instead of their 20 N limit. At 30 the opening is the brick's width to
 0.2 mm, the force sits at the limit and the brick stays level (20 iterations: 0.7 mm, 17 N)."""
+STOPS_AFTER_STEPS = 10
+"""Control steps after attaching a brick (its pads settled and the pick has confirmed its hold) from
+which the brick stops the fingers as a joint limit instead of by contact (see
+:meth:`FrictionGrasp._set_finger_stops`)."""
 SQUEEZE_LAG_M = 0.0002
 """The fingers count as closing (and the solver gets its grip iterations) when commanded this much
 narrower than they are; fingers at rest settle within 0.01 mm of their command."""
@@ -106,6 +111,7 @@ class GripperSensor:
         self._width_m = math.nan
         self._lost = False
         self._lost_at_m = math.inf
+        self._detected = False
 
     def reading(self) -> GripperReading:
         """Read the finger motors now and update the held width and the lost flag."""
@@ -116,8 +122,12 @@ class GripperSensor:
         widest, robot.finger_widest_target_m = robot.finger_widest_target_m, target
         squeeze_l, squeeze_r = -f_l, -f_r  # positive joint values open: a squeezing motor pushes negative
         at_limit = min(squeeze_l, squeeze_r) >= s.effort_fraction * robot.finger_force_n
-        stalled = abs(speed) <= s.stall_speed_mps
-        holding = stalled and at_limit and opening >= target + s.stall_gap_m
+        # Stalled short of the command: something is between the fingers. Like Robotiq's "object
+        # detected" status, it is set when they stall at their force limit and stays while they
+        # stay stalled there, whatever the motors' effort reads meanwhile.
+        blocked = abs(speed) <= s.stall_speed_mps and opening >= target + s.stall_gap_m
+        self._detected = blocked and (at_limit or self._detected)
+        holding = self._detected
         # Commanded open past the object (now or since the last reading): released, not lost; once
         # lost, any opening from where the fingers closed to clears it (a new grasp begins).
         if math.isfinite(self._width_m) and widest >= min(self._width_m, self._lost_at_m) + s.release_margin_m:
@@ -176,6 +186,11 @@ class FrictionGrasp:
         self._iterations = (solver_iterations, grip_solver_iterations)
         self._squeezing = False
         self._stalled_steps = 0
+        self._held_steps = 0
+        self._stops: tuple[float, float] | None = None
+        self._finger_limits = [
+            tuple(pb.getJointInfo(robot.body, j, physicsClientId=self.client)[8:10]) for j in robot.fingers
+        ]
 
     # --- every control step ------------------------------------------------------------------
     def update(self) -> None:
@@ -195,13 +210,22 @@ class FrictionGrasp:
             body = self._squeezed_body() if self._stalled_steps >= ATTACH_AFTER_STEPS else None
             if body is not None:
                 self._attach(body, opening)
-        # Closing or squeezing: the fingers are commanded narrower than they are.
-        squeezing = target < opening - SQUEEZE_LAG_M
+        if self.held is not None and self._stops is None:
+            self._held_steps += 1
+            if self._held_steps >= STOPS_AFTER_STEPS:
+                self._set_finger_stops(q_l, q_r)
+        # Closing on or squeezing a brick the fingers touch: they are commanded narrower than they are.
+        squeezing = target < opening - SQUEEZE_LAG_M and self._stops is None
         if squeezing != self._squeezing:
             self._squeezing = squeezing
             pb.setPhysicsEngineParameter(
                 numSolverIterations=self._iterations[int(squeezing)], physicsClientId=self.client
             )
+
+    @property
+    def fingers_stopped(self) -> bool:
+        """Whether the held brick now stops the fingers as joint limits (see :meth:`_set_finger_stops`)."""
+        return self._stops is not None
 
     @property
     def squeezing(self) -> bool:
@@ -258,6 +282,32 @@ class FrictionGrasp:
         self._collisions(body, (self._palm_link,), False)
         self.held, self._held_opening_m = body, opening_m
 
+    def _set_finger_stops(self, q_left_m: float, q_right_m: float) -> None:
+        """Let the held brick stop the fingers as joint limits, in place of their contacts with it.
+
+        A brick fixed to the palm between two squeezing fingers closes a loop through the arm's
+        chain that the solver only resolves at :data:`GRIP_SOLVER_ITERATIONS` (three times the cost
+        of a step). Once the pads have settled, the same physics, a rigid object the fingers cannot
+        close past, is a lower limit on each finger joint at its settled position, which the usual
+        iterations hold to 0.01 mm. The fingers' contacts with the brick are switched off meanwhile.
+        PyBullet clamps a motor's target into its limits, so the finger motors then aim at the stop
+        and their effort reads near zero; the sensor's detection is latched for that reason.
+        """
+        c, robot = self.client, self.robot
+        for j, q, (_, upper) in zip(robot.fingers, (q_left_m, q_right_m), self._finger_limits, strict=True):
+            pb.changeDynamics(robot.body, j, jointLowerLimit=q, jointUpperLimit=upper, physicsClientId=c)
+        self._collisions(self.held, robot.fingers, False)
+        self._stops = (q_left_m, q_right_m)
+        robot.resend_finger_command()
+
+    def _clear_finger_stops(self) -> None:
+        """Give the fingers their own limits back, and the motors the target the robot commanded."""
+        c, robot = self.client, self.robot
+        for j, (lower, upper) in zip(robot.fingers, self._finger_limits, strict=True):
+            pb.changeDynamics(robot.body, j, jointLowerLimit=lower, jointUpperLimit=upper, physicsClientId=c)
+        self._stops, self._held_steps = None, 0
+        robot.resend_finger_command()
+
     def _let_go(self, push_mps, fingers_too: bool = False) -> int | None:
         body = self.held
         if body is None:
@@ -265,6 +315,10 @@ class FrictionGrasp:
         c = self.client
         pb.removeConstraint(self._constraint, physicsClientId=c)
         self._constraint, self.held, self._held_opening_m = None, None, math.nan
+        # Stopped by the stand-in, the fingers do not touch the brick: they pass it as they open.
+        fingers_too = fingers_too or self._stops is not None
+        if self._stops is not None:
+            self._clear_finger_stops()
         links = (self._palm_link, *self.robot.fingers) if fingers_too else (self._palm_link,)
         self._collisions(body, links, False)
         self._clearing[body] = links

@@ -180,6 +180,25 @@ class SimRobot:
             physicsClientId=self.client,
         )
 
+    def resend_finger_command(self) -> None:
+        """Send the last commanded opening to the finger motors again, without moving the arm's targets.
+
+        PyBullet clamps a motor's target into its joint's limits when it is set, so after the joint
+        limits change (the simulator's grip, :mod:`legocli.sim.gripper`), this makes the motors aim
+        at what was commanded again, as far as the new limits allow.
+        """
+        pb.setJointMotorControlArray(
+            self.body,
+            self.fingers,
+            pb.POSITION_CONTROL,
+            targetPositions=[self.finger_target_opening_m / 2.0] * 2,
+            targetVelocities=[0.0, 0.0],
+            forces=self._arm_forces[-2:],
+            positionGains=[0.5, 0.5],
+            velocityGains=[1.0, 1.0],
+            physicsClientId=self.client,
+        )
+
     def arm_angles(self) -> np.ndarray:
         """Measured arm joint angles, rad."""
         s = pb.getJointStates(self.body, self.arm, physicsClientId=self.client)
