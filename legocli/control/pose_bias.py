@@ -54,6 +54,9 @@ class PoseBiasFilter:
         self._time_s: float | None = None
         self.accepted = 0
         self.refused = 0
+        self._applied: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._applied_for: np.ndarray | None = None
+        self._applied_significant: bool | None = None
 
     def update(
         self,
@@ -101,7 +104,12 @@ class PoseBiasFilter:
     @property
     def applied(self) -> tuple[float, float, float]:
         """The bias :meth:`correct` takes off (x_m, y_m, yaw_rad): the estimate once significant, else zeros."""
-        return tuple(float(v) for v in self.bias) if self.significant else (0.0, 0.0, 0.0)
+        # Asked at every control step: the floats are kept until the estimate or its significance
+        # is replaced (update() rebinds ``bias``; it never changes the array in place).
+        if self._applied_for is not self.bias or self._applied_significant is not self.significant:
+            self._applied = tuple(float(v) for v in self.bias) if self.significant else (0.0, 0.0, 0.0)
+            self._applied_for, self._applied_significant = self.bias, self.significant
+        return self._applied
 
     def correct(self, raw_pose: tuple[float, float, float]) -> tuple[float, float, float]:
         """A raw pose with the :attr:`applied` bias taken off."""

@@ -52,6 +52,7 @@ class ControlLoop:
         self.estimator = PoseEstimator(initial, base.wheel_radius_m, base.wheel_separation_m, base.estimator_gain)
         self.estimator.predict(*self.robot.wheel_angles())
         self.mission_start_step = scene.steps
+        self._physics_dt_s = cfg.sim.physics_dt_s
         self.steady_stride = cfg.sim.steady_stride
         self.stride_allowed: Callable[[], bool] = lambda: True
         """The physics' say whether a steady phase may take long steps now (the rig sets it: not
@@ -65,7 +66,7 @@ class ControlLoop:
     @property
     def mission_time_s(self) -> float:
         """Simulated time since the mission started, seconds."""
-        return (self.scene.steps - self.mission_start_step) * self.cfg.sim.physics_dt_s
+        return (self.scene.steps - self.mission_start_step) * self._physics_dt_s
 
     @property
     def pose(self) -> PoseEstimate:

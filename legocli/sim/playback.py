@@ -83,13 +83,10 @@ class StateCapture:
         c = scene.client
         self._client = c
         self._body = robot.body
-        movable = []
-        for j in range(pb.getNumJoints(robot.body, physicsClientId=c)):
-            info = pb.getJointInfo(robot.body, j, physicsClientId=c)
-            if info[2] != pb.JOINT_FIXED:
-                movable.append((j, info[1].decode()))
-        self._joint_indices = [j for j, _ in movable]
-        self.joint_names = tuple(n for _, n in movable)
+        self._robot = robot
+        self.joint_names = tuple(
+            pb.getJointInfo(robot.body, j, physicsClientId=c)[1].decode() for j in robot.movable_joints
+        )
         base_t, base_q = _offsets(c, [robot.body])
         self._base_off = (tuple(base_t[0].tolist()), tuple(base_q[0].tolist()))
         self._bricks = list(scene.brick_bodies)
@@ -121,7 +118,8 @@ class StateCapture:
         """
         c, body = self._client, self._body
         pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        joints = tuple(s[0] for s in pb.getJointStates(body, self._joint_indices, physicsClientId=c))
+        # The robot reads its joints once per physics step (its encoders have asked already).
+        joints = tuple([s[0] for s in self._robot.joint_states()])
         changed = []
         if self._bricks:
             # PyBullet hands back identical numbers for a brick at rest, so only moved ones are converted.
@@ -215,7 +213,7 @@ class KinematicPlayer:
         for name, value in zip(state.joint_names, state.joint_positions, strict=True):
             index = robot.joint_index.get(name)
             if index is not None:
-                pb.resetJointState(robot.body, index, float(value), physicsClientId=c)
+                robot.reset_joint(index, float(value))
         if state.brick_positions_m is not None and len(self.scene.brick_bodies):
             bp, bq = self._to_com(state.brick_positions_m, state.brick_quats_xyzw, *self._brick_off)
             for body, pos, orn in zip(self.scene.brick_bodies, bp.tolist(), bq.tolist(), strict=True):

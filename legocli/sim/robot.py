@@ -7,6 +7,7 @@ never decides from them directly.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pybullet as pb
@@ -31,9 +32,21 @@ class SimRobot:
         urdf_path: the robot URDF (the same file Pinocchio loads).
         x_m, y_m, yaw_rad: initial pose of ``base_link`` (a frame on the ground).
         base: wheel torque limit and geometry.
+        physics_steps: the scene's physics step counter (``lambda: scene.steps``): the joint states
+            are then read once per physics step, however many sensors ask; None reads them at
+            every call.
     """
 
-    def __init__(self, client: int, urdf_path: str, x_m: float, y_m: float, yaw_rad: float, base: BaseConfig):
+    def __init__(
+        self,
+        client: int,
+        urdf_path: str,
+        x_m: float,
+        y_m: float,
+        yaw_rad: float,
+        base: BaseConfig,
+        physics_steps: Callable[[], int] | None = None,
+    ):
         self.client = client
         self.base_cfg = base
         with native_output_silenced():
@@ -56,6 +69,19 @@ class SimRobot:
         self.wheels = [self.joint_index[n] for n in WHEEL_JOINTS]
         self.arm = [self.joint_index[n] for n in ARM_JOINTS]
         self.fingers = [self.joint_index[n] for n in FINGER_JOINTS]
+        self.movable_joints = [
+            j
+            for j in range(pb.getNumJoints(self.body, physicsClientId=client))
+            if pb.getJointInfo(self.body, j, physicsClientId=client)[2] != pb.JOINT_FIXED
+        ]
+        """Indices of the joints that move, in index order (the order of :meth:`joint_states`)."""
+        slot = {j: k for k, j in enumerate(self.movable_joints)}
+        self._wheel_slots = tuple(slot[j] for j in self.wheels)
+        self._arm_slots = tuple(slot[j] for j in self.arm)
+        self._finger_slots = tuple(slot[j] for j in self.fingers)
+        self._physics_steps = physics_steps
+        self._states_at: int | None = None
+        self._states: tuple = ()
         self._T_com_link = com_to_link(client, self.body)
         T = self._T_com_link
         self._com_link_rows = tuple(tuple(float(v) for v in T[i, :]) for i in range(2))
@@ -102,10 +128,26 @@ class SimRobot:
         xy = r10 * a00 + r11 * a10 + r12 * self._com_link_a20
         return x, y, math.atan2(xy, xx)
 
+    def joint_states(self) -> tuple:
+        """PyBullet's states of the :attr:`movable_joints` (position, velocity, reaction, motor effort).
+
+        Read once per physics step when the robot knows the step counter: the encoders, the finger
+        motors and the trace all ask within one control step, and one call for all the joints
+        costs about what one call for two does. The numbers are PyBullet's either way.
+        """
+        if self._physics_steps is None:
+            return pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
+        step = self._physics_steps()
+        if step != self._states_at:
+            self._states = pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
+            self._states_at = step
+        return self._states
+
     def wheel_angles(self) -> tuple[float, float]:
         """Encoder readings (left, right), rad."""
-        s = pb.getJointStates(self.body, self.wheels, physicsClientId=self.client)
-        return s[0][0], s[1][0]
+        s = self.joint_states()
+        left, right = self._wheel_slots
+        return s[left][0], s[right][0]
 
     def brake(self) -> None:
         """Hold the wheels at their current angles (a parking brake).
@@ -151,10 +193,15 @@ class SimRobot:
     def reset_arm(self, q_rad, finger_opening_m: float) -> None:
         """Teleport the arm and fingers (used only when building the scene) and hold them there."""
         for j, q in zip(self.arm, q_rad, strict=True):
-            pb.resetJointState(self.body, j, q, physicsClientId=self.client)
+            self.reset_joint(j, q)
         for j in self.fingers:
-            pb.resetJointState(self.body, j, finger_opening_m / 2.0, physicsClientId=self.client)
+            self.reset_joint(j, finger_opening_m / 2.0)
         self.command_arm(q_rad, finger_opening_m)
+
+    def reset_joint(self, index: int, position: float) -> None:
+        """Teleport one joint (building a scene, re-posing a recorded state); no physics step."""
+        pb.resetJointState(self.body, index, position, physicsClientId=self.client)
+        self._states_at = None  # the joint moved without a physics step: read the states again
 
     def command_arm(self, q_rad, finger_opening_m: float, qd_radps=None) -> None:
         """Position targets (with optional velocity feed-forward) for the arm and the fingers.
@@ -201,13 +248,14 @@ class SimRobot:
 
     def arm_angles(self) -> np.ndarray:
         """Measured arm joint angles, rad."""
-        s = pb.getJointStates(self.body, self.arm, physicsClientId=self.client)
-        return np.array([x[0] for x in s])
+        s = self.joint_states()
+        return np.array([s[k][0] for k in self._arm_slots])
 
     def finger_opening_m(self) -> float:
         """Measured distance between the finger pads, m (the gripper's width sensor)."""
-        s = pb.getJointStates(self.body, self.fingers, physicsClientId=self.client)
-        return float(s[0][0] + s[1][0])
+        s = self.joint_states()
+        left, right = self._finger_slots
+        return float(s[left][0] + s[right][0])
 
     def finger_joint_states(self) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
         """What the finger motors measure: positions (m), velocities (m/s) and applied motor forces (N).
@@ -216,8 +264,9 @@ class SimRobot:
         squeezing an object reports a negative force (PyBullet's applied motor torque of a prismatic
         joint, i.e. the force the position motor applied during the last physics step).
         """
-        s = pb.getJointStates(self.body, self.fingers, physicsClientId=self.client)
-        return (s[0][0], s[1][0]), (s[0][1], s[1][1]), (s[0][3], s[1][3])
+        s = self.joint_states()
+        left, right = s[self._finger_slots[0]], s[self._finger_slots[1]]
+        return (left[0], right[0]), (left[1], right[1]), (left[3], right[3])
 
     # --- frames -----------------------------------------------------------------------------
     def T_world_link(self, link_name: str) -> np.ndarray:

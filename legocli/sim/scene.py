@@ -110,7 +110,9 @@ class Scene:
 
     def add_robot(self, x_m: float, y_m: float, yaw_rad: float) -> SimRobot:
         """Load the robot URDF with ``base_link`` at the given planar pose."""
-        self.robot = SimRobot(self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base)
+        self.robot = SimRobot(
+            self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base, physics_steps=lambda: self.steps
+        )
         return self.robot
 
     def step(self, n: int = 1, stride: int = 1) -> None:
