@@ -94,10 +94,43 @@ def _bounds(sides, deltas: np.ndarray) -> dict:
     """
     cos_d, sin_d = np.cos(deltas)[:, None], np.sin(deltas)[:, None]
     out = {}
-    for key, (points, n_inside) in sides.items():
-        outward = _outward(points, key[0], key[1], cos_d, sin_d)
-        out[key] = (outward[:, :n_inside].max(axis=1), outward[:, n_inside:].min(axis=1))
+    for axis, group in _by_axis(sides).items():
+        keys, x, y, starts = group
+        # One product for all of an axis's sides, then each stretch's extreme (reduceat): the same
+        # rounded operations as per side. A - side's outward coordinate is minus this one, so its
+        # bounds are the negated opposite extremes (negation is exact).
+        if axis == 0:
+            along = x * cos_d
+            along += y * sin_d
+        else:
+            along = y * cos_d
+            along -= x * sin_d
+        highest = np.maximum.reduceat(along, starts, axis=1)
+        lowest = np.minimum.reduceat(along, starts, axis=1)
+        for i, (axis_, sign) in enumerate(keys):
+            if sign > 0:
+                out[(axis_, sign)] = (highest[:, 2 * i], lowest[:, 2 * i + 1])
+            else:
+                out[(axis_, sign)] = (-lowest[:, 2 * i], -highest[:, 2 * i + 1])
     return out
+
+
+def _by_axis(sides) -> dict:
+    """Per axis: its sides' keys, their points' x and y end to end, and where each side's inside
+    and outside points start (every stretch has points: a side has some of each)."""
+    groups = {}
+    for axis in (0, 1):
+        keys = [key for key in sides if key[0] == axis]
+        if not keys:
+            continue
+        starts, at = [], 0
+        for key in keys:
+            points, n_inside = sides[key]
+            starts += [at, at + n_inside]
+            at += points.shape[0]
+        points = np.concatenate([sides[key][0] for key in keys])
+        groups[axis] = (keys, points[:, 0], points[:, 1], np.array(starts))
+    return groups
 
 
 def _worst_slack(bounds: dict, half: np.ndarray) -> np.ndarray:
