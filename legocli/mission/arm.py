@@ -51,12 +51,14 @@ class ArmDriver:
         seg = CubicSegment.fit(self.q, q_goal, duration)
         dt = self.loop.control_dt_s
         n = max(1, math.ceil(duration / dt - 1e-9))
-        for k in range(1, n + 1):
-            t = min(k * dt, duration)
-            q_ref = seg.position(t)
-            self.robot.command_arm(q_ref, self.opening_m, seg.velocity(t))
+        # The whole reference at once (the same elementwise operations as one time at a time).
+        times = np.minimum(np.arange(1, n + 1) * dt, duration)
+        q_refs, qd_refs = seg.position(times), seg.velocity(times).tolist()
+        for k in range(n):
+            q_ref = q_refs[k]
+            self.robot.command_arm(q_ref, self.opening_m, qd_refs[k])
             self.loop.step(0.0, 0.0, steady=free)
-            err = float(np.max(np.abs(self.robot.arm_angles() - q_ref)))
+            err = float(np.abs(self.robot.arm_angles() - q_ref).max())
             self.max_tracking_error_rad = max(self.max_tracking_error_rad, err)
         self.q = q_goal
         return n * dt
