@@ -5,7 +5,11 @@ CPU time, all of it Python, and PyBullet holds the interpreter lock while it ste
 would not run beside it. A child process does. The episode's side (:class:`RecorderProcess`) keeps
 the :class:`~legocli.trace.recorder.Recorder` interface: it reads the simulator when a sample is
 due (the child has no simulator) and sends raw readings and mission moments, pickled in batches
-through a pipe; a sender thread does the writing to the pipe, so the episode never waits on it.
+through a pipe, which the episode writes itself: widened to 1 MB where the system allows, it holds
+many batches, and the child drains it far faster than they come (a batch of 64 calls every ~0.1 s of
+the episode, handled in a few milliseconds), so a write waits only while a look's images go through.
+(A sender thread used to write instead; handing it the interpreter lock and taking it back cost the
+episode about as much as sampling the state did.)
 The child runs the same :class:`Recorder` on them, so the file is the same, byte for byte, as one
 written in the episode's process (``tests/test_trace_process.py``).
 
@@ -20,8 +24,6 @@ from __future__ import annotations
 
 import multiprocessing
 import pickle
-import queue
-import threading
 import traceback
 from pathlib import Path
 from types import SimpleNamespace
@@ -35,6 +37,18 @@ from legocli.trace.sampling import SampleClock
 BATCH = 64
 """Calls pickled and sent together."""
 _CONTEXT = "spawn"  # a fresh interpreter: forking a process that holds PyBullet and torch is not safe
+PIPE_BYTES = 1 << 20
+"""Capacity asked for the pipe to the child (Linux's default limit for a process; 64 kB otherwise)."""
+
+
+def _widen(conn) -> None:
+    """Ask for a :data:`PIPE_BYTES` pipe buffer behind ``conn`` where the system has the call."""
+    try:
+        import fcntl  # POSIX only
+
+        fcntl.fcntl(conn.fileno(), fcntl.F_SETPIPE_SZ, PIPE_BYTES)
+    except (ImportError, AttributeError, OSError):
+        pass  # the default buffer: writes wait a little more often
 
 
 _in_process = False
@@ -112,6 +126,8 @@ class RecorderProcess:
         Path(path).open("wb").close()
         ctx = multiprocessing.get_context(_CONTEXT)
         receive, self._conn = ctx.Pipe(duplex=False)
+        _widen(self._conn)
+        self._child_gone = False
         self._results, send_results = ctx.Pipe(duplex=False)
         args = (receive, send_results, str(path), cfg, dict(params, urdf_path=urdf_path))
         args += ((), None) if capture is None else (capture.joint_names, capture.base_offset)
@@ -119,16 +135,6 @@ class RecorderProcess:
         self._process.start()
         receive.close()
         send_results.close()
-        self._outbox: queue.Queue[bytes | None] = queue.Queue()
-        self._sender = threading.Thread(target=self._send_loop, name="legocli-trace-sender", daemon=True)
-        self._sender.start()
-
-    def _send_loop(self) -> None:
-        while (data := self._outbox.get()) is not None:
-            try:
-                self._conn.send_bytes(data)
-            except OSError:  # the child died; its error is collected at close
-                return
 
     def _call(self, name: str, *args: Any) -> None:
         if self._closed:
@@ -139,8 +145,14 @@ class RecorderProcess:
 
     def _flush(self) -> None:
         if self._calls:
-            self._outbox.put(pickle.dumps(self._calls, protocol=pickle.HIGHEST_PROTOCOL))
+            data = pickle.dumps(self._calls, protocol=pickle.HIGHEST_PROTOCOL)
             self._calls = []
+            if self._child_gone:
+                return
+            try:
+                self._conn.send_bytes(data)
+            except OSError:  # the child died; its error is collected at close
+                self._child_gone = True
 
     # --- the Recorder interface ------------------------------------------------------------------
     def due(self, time_s: float) -> bool:
@@ -202,8 +214,6 @@ class RecorderProcess:
         self._calls.append(("close", ()))
         self._flush()
         self._closed = True
-        self._outbox.put(None)
-        self._sender.join()
         status, detail = self._results.recv() if self._results.poll(600) else ("error", "no answer in 600 s")
         self._process.join(timeout=60)
         self._conn.close()
