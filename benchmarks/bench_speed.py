@@ -17,6 +17,9 @@ Prints, measured in one invocation with the run and the reference pinned to one 
 5. with ``--sweep`` only (it is long): ``legocli sweep --assignment 3 --seeds 50`` wall time on two
    cores (target <= 90 s); ``--sweep-seeds`` runs fewer seeds, to check that it works.
 
+legocli's sources are byte-compiled first, as an installed package's are (pip compiles them at
+install), so that no run pays for compiling them.
+
 Beside 1, the run's own ``summary.json`` figures are printed: ``total_real_time_factor`` (from the
 process's start to the outputs written: 1 without the interpreter's exit) and the mission loop's
 ``real_time_factor``.
@@ -29,6 +32,7 @@ a loaded machine they are the steadier figure.
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import math
 import os
@@ -188,6 +192,9 @@ def main() -> None:
     cores = os.sched_getaffinity(0)
     core = min(cores) if args.core is None else args.core
     os.sched_setaffinity(0, {core})
+    # As pip does when it installs a package: an editable checkout run with PYTHONDONTWRITEBYTECODE
+    # (set on this machine) would otherwise compile every module again in every run (~0.2-0.3 s).
+    compileall.compile_dir(str(HERE.parent / "legocli"), quiet=1)
     load = os.getloadavg()
     print(f"pinned to core {core}; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
     walls, cpus, ref_walls, ref_cpus, mission_rtfs, total_rtfs = [], [], [], [], [], []
