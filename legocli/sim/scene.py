@@ -17,6 +17,7 @@ from legocli.catalog import brick
 from legocli.config import BRICK_URDF_DIR, ROBOT_URDF, Config
 from legocli.sim.bodies import T_world_frame, com_to_link, frame_pose
 from legocli.sim.robot import SimRobot
+from legocli.sim.sleeper import BrickSleeper
 
 GROUND_RGBA = (0.0, 0.0, 0.0, 1.0)
 """The floor is black so bricks stand out (report ch. 5.1)."""
@@ -81,6 +82,11 @@ class Scene:
         self.robot: SimRobot | None = None
         self.steps = 0
         self._stride = 1
+        self.sleeper: BrickSleeper | None = None
+        """Puts resting bricks to sleep, so that long steps cannot make them creep; only with
+        ``sim.steady_stride`` > 1 (at 1 every step is short, and the physics stays what it was)."""
+        if cfg.sim.steady_stride > 1 and cfg.sim.brick_sleeping:
+            self.sleeper = BrickSleeper(c, self.brick_bodies, cfg.sim.physics_dt_s)
 
     def add_brick(self, placement) -> int:
         """Load one brick URDF at its placement; it may sleep while nothing touches it."""
@@ -113,6 +119,8 @@ class Scene:
         self.robot = SimRobot(
             self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base, physics_steps=lambda: self.steps
         )
+        if self.sleeper is not None:
+            self.sleeper.robot_body = self.robot.body
         return self.robot
 
     def step(self, n: int = 1, stride: int = 1) -> None:
@@ -120,14 +128,21 @@ class Scene:
 
         With ``stride`` > 1 (a divisor of ``n``), every ``stride`` steps are integrated as one step of
         ``stride`` times the time step: for steady motion, where the dynamics allow it. Time is still
-        counted in fixed steps, so the clock reads the same either way.
+        counted in fixed steps, so the clock reads the same either way. With a :attr:`sleeper`, long
+        steps are taken only while every brick sleeps: a brick that moves or settles is integrated
+        at the short step (see :mod:`legocli.sim.sleeper`).
         """
+        sleeper = self.sleeper
+        if stride > 1 and sleeper is not None and not sleeper.all_asleep:
+            stride = 1
         if stride != self._stride:
             pb.setPhysicsEngineParameter(fixedTimeStep=stride * self.cfg.sim.physics_dt_s, physicsClientId=self.client)
             self._stride = stride
         for _ in range(n // stride):
             pb.stepSimulation(physicsClientId=self.client)
         self.steps += n
+        if sleeper is not None:
+            sleeper.update(n)
 
     @property
     def time_s(self) -> float:

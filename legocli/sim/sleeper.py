@@ -1,0 +1,121 @@
+"""Putting bricks at rest to sleep, so that physics may take long steps (``sim.steady_stride``).
+
+A brick that rests upside down on its studs, settled at the 120 Hz step, is kicked out of its contact
+equilibrium by the first 1/60 s steps: on seed 2118's world two such bricks slid 82 mm and turned by
+tens of degrees within 3 s before coming to rest (tests/test_resting_bricks.py). A sleeping body is
+not integrated at all, so it cannot creep at any step. PyBullet wakes a sleeping body when an awake
+one (the robot, a falling brick) touches it, and ``changeDynamics(activationState=WAKE_UP)`` does on
+demand (a fault's nudge, the grip letting go). Bullet's own sleeping (after 2 s below
+0.05 m^2/s^2) comes too late: the damage is done in the first second.
+
+:class:`BrickSleeper` is the simulator's engine management, never the robot's knowledge: every
+control step it reads the bricks' poses and
+
+* puts a brick to sleep once it has stayed within :data:`REST_SHIFT_M` and :data:`REST_TURN_RAD`
+  of one pose for :data:`REST_TIME_S` without touching the robot;
+* notices a sleeping brick has been woken when its pose changes at all (a sleeping body's pose is
+  not integrated, so it stays the same to the bit);
+* says whether every brick sleeps (:attr:`BrickSleeper.all_asleep`): only then does the scene take
+  long steps, so that a brick that moves or settles is always integrated at the short step.
+
+Why poses and not velocities: the instantaneous velocity of a brick resting on the floor at the
+120 Hz step jitters (measured up to 58 mm/s and 1.7 rad/s on seed 2118's bricks at rest) while its
+pose moves less than 0.3 mm and 0.3 degrees per 0.25 s; a falling, sliding or carried brick moves
+its pose by far more than a millimetre in half a second. Staying within 1 mm and 1 degree for 0.5 s
+is a mean speed below 2 mm/s and 0.035 rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pybullet as pb
+
+REST_SHIFT_M = 0.001
+"""A brick at rest stays this near the pose it came to rest at (centre of mass), m."""
+REST_TURN_RAD = math.radians(1.0)
+"""... and turns by less than this from it."""
+REST_TIME_S = 0.5
+"""... for this long before it is put to sleep."""
+
+
+class BrickSleeper:
+    """Puts resting bricks to sleep and tracks which still sleep (see the module docstring).
+
+    Args:
+        client: the PyBullet client.
+        bodies: the brick bodies (the scene's list: bricks added later are tracked too).
+        dt_s: the physics time step, seconds.
+    """
+
+    def __init__(self, client: int, bodies: list[int], dt_s: float) -> None:
+        self.client = client
+        self.bodies = bodies
+        self.dt_s = dt_s
+        self.robot_body: int | None = None
+        """Bricks touching this body (the robot) are left awake: held, pushed or being picked."""
+        self._anchor: dict[int, tuple] = {}  # body -> pose it has rested at
+        self._rest_s: dict[int, float] = {}
+        self._asleep: dict[int, tuple] = {}  # body -> the pose it sleeps at
+        self._dozing: dict[int, tuple] = {}  # body -> its pose when last sent to sleep
+        self.sleeps = 0
+        """How many times a brick was sent to sleep."""
+        self.wakes = 0
+        """How many times a sleeping brick was found woken."""
+
+    @property
+    def all_asleep(self) -> bool:
+        """Whether every brick sleeps (as of the last :meth:`update`)."""
+        return len(self._asleep) == len(self.bodies)
+
+    def is_asleep(self, body: int) -> bool:
+        """Whether ``body`` sleeps (as of the last :meth:`update`)."""
+        return body in self._asleep
+
+    def update(self, steps: int) -> None:
+        """Account for ``steps`` physics steps just taken: wake, rest and sleep the bricks."""
+        for body in self.bodies:
+            pose = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+            slept = self._asleep.get(body)
+            if slept is not None:
+                if pose == slept:
+                    continue
+                del self._asleep[body]  # woken: touched, nudged or let go
+                self.wakes += 1
+                self._anchor[body], self._rest_s[body] = pose, 0.0
+                continue
+            dozing = self._dozing.pop(body, None)
+            if dozing is not None and pose == dozing:
+                self._asleep[body] = pose  # not integrated since the last update: asleep
+                continue
+            anchor = self._anchor.get(body)
+            if anchor is None or not _near(pose, anchor):
+                self._anchor[body], self._rest_s[body] = pose, 0.0
+                continue
+            self._rest_s[body] += steps * self.dt_s
+            if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
+                self._sleep(body, pose)
+
+    def _sleep(self, body: int, pose) -> None:
+        # Bullet integrates a body once more in the step after it is sent to sleep, and wakes it if
+        # its velocities then say it moves (above 0.05 m^2/s^2 in all, which the jitter of a brick
+        # at rest can reach): so it is asleep only once its pose has stopped changing, and is sent
+        # again (from rest) until it has.
+        c = self.client
+        pb.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=c)
+        pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=c)
+        self._dozing[body] = pose
+        self.sleeps += 1
+
+    def _touches_robot(self, body: int) -> bool:
+        if self.robot_body is None:
+            return False
+        return bool(pb.getContactPoints(body, self.robot_body, physicsClientId=self.client))
+
+
+def _near(pose, anchor) -> bool:
+    (p, q), (p0, q0) = pose, anchor
+    if math.dist(p, p0) > REST_SHIFT_M:
+        return False
+    dot = min(1.0, abs(sum(a * b for a, b in zip(q, q0, strict=True))))
+    return 2.0 * math.acos(dot) <= REST_TURN_RAD

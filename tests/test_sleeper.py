@@ -1,0 +1,104 @@
+"""The scene's sleeper (sim/sleeper.py): resting bricks sleep, and whatever touches them wakes them."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pybullet as pb
+
+from legocli.config import Config, FaultConfig
+from legocli.formats.world import BrickPlacement
+from legocli.kinematics.names import CARRY_Q_RAD
+from legocli.sim.fault_schedule import FaultScheduler
+from legocli.sim.scene import Scene
+
+STRIDE = 2
+
+
+def _scene(bricks_xyz, robot_xy=None) -> Scene:
+    cfg = Config()
+    cfg = cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=STRIDE))
+    colour = (1.0, 1.0, 1.0, 1.0)
+    scene = Scene(cfg, [BrickPlacement(3, 1, xyz, (0, 0, 0, 1), "standing", colour) for xyz in bricks_xyz])
+    if robot_xy is not None:
+        scene.add_robot(*robot_xy, 0.0).reset_arm(CARRY_Q_RAD, 0.085)
+    return scene
+
+
+def _steady(scene: Scene, seconds: float) -> None:
+    for _ in range(round(seconds * 60)):
+        scene.step(2, STRIDE)
+
+
+def _pose(scene: Scene, body: int):
+    return pb.getBasePositionAndOrientation(body, physicsClientId=scene.client)
+
+
+def _integrated(scene: Scene, body: int) -> bool:
+    """Whether physics integrates ``body`` (a sleeping body's pose does not change to the bit)."""
+    before = _pose(scene, body)
+    scene.step(2, 1)
+    return _pose(scene, body) != before
+
+
+def test_resting_bricks_fall_asleep_and_only_then_does_the_scene_take_long_steps():
+    with _scene([(0.0, 0.0, 0.0), (0.2, 0.0, 0.0)]) as scene:
+        scene.step(2, STRIDE)
+        assert scene._stride == 1 and not scene.sleeper.all_asleep  # just loaded: not known to rest
+        _steady(scene, 1.5)
+        assert scene.sleeper.all_asleep and scene._stride == STRIDE
+        assert not any(_integrated(scene, b) for b in scene.brick_bodies)
+
+
+def test_no_sleeper_at_stride_1_so_that_every_step_is_what_it_was():
+    cfg = Config()
+    with Scene(cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=1)), []) as scene:
+        assert scene.sleeper is None
+
+
+def test_the_robot_driving_into_a_sleeping_brick_wakes_and_pushes_it():
+    with _scene([(1.0, 0.0, 0.0)], robot_xy=(0.0, 0.0)) as scene:
+        brick = scene.brick_bodies[0]
+        _steady(scene, 1.5)
+        assert scene.sleeper.is_asleep(brick)
+        start = np.array(_pose(scene, brick)[0])
+        for _ in range(180):  # 3 s at 0.25 m/s: the base's front (0.45 m ahead) reaches it after 0.55 m
+            scene.robot.set_wheel_speeds(4.0, 4.0)
+            scene.step(2, STRIDE)
+        assert np.linalg.norm(np.array(_pose(scene, brick)[0]) - start) > 0.05
+        assert scene.sleeper.wakes >= 1
+
+
+def test_a_brick_dropped_on_a_sleeping_brick_wakes_it():
+    with _scene([(0.0, 0.0, 0.0), (2.0, 0.0, 0.0)]) as scene:
+        bottom, top = scene.brick_bodies
+        _steady(scene, 1.5)
+        assert scene.sleeper.all_asleep and not _integrated(scene, bottom)
+        pb.resetBasePositionAndOrientation(top, (0.0, 0.0, 0.12), (0, 0, 0, 1), physicsClientId=scene.client)
+        pb.changeDynamics(top, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=scene.client)
+        before = _pose(scene, bottom)
+        _steady(scene, 0.5)
+        assert _pose(scene, bottom) != before and not scene.sleeper.is_asleep(bottom)
+        _steady(scene, 2.0)
+        assert scene.sleeper.all_asleep  # both at rest again
+
+
+def test_a_teleported_brick_floats_unless_woken_which_a_nudge_does():
+    with _scene([(0.0, 0.0, 0.0)]) as scene:
+        brick = scene.brick_bodies[0]
+        _steady(scene, 1.5)
+        (x, y, z), q = _pose(scene, brick)
+        pb.resetBasePositionAndOrientation(brick, (x, y, z + 0.05), q, physicsClientId=scene.client)
+        _steady(scene, 0.5)
+        assert _pose(scene, brick)[0][2] > z + 0.04  # asleep: not integrated, so it does not fall
+    with _scene([(3.0, 2.0, 0.0)], robot_xy=(0.0, 0.0)) as scene:
+        brick = scene.brick_bodies[0]
+        _steady(scene, 1.5)
+        assert scene.sleeper.is_asleep(brick) and not _integrated(scene, brick)
+        sched = FaultScheduler(scene, scene.robot, FaultConfig(nudge_distance_m=0.02), np.random.default_rng(0))
+        assert sched._push(brick, math.pi / 2, 0.02, 0.0) is not None
+        assert _integrated(scene, brick)  # the nudge woke it
+        scene.step(2, STRIDE)
+        assert not scene.sleeper.is_asleep(brick) and scene._stride == 1
