@@ -41,11 +41,13 @@ class SimConfig:
     control_dt_s: Positive = 1.0 / 60.0
     solver_iterations: PositiveInt = 10
     brick_sleeping: bool = True
-    # 1: every step at 120 Hz. With 2 (steady phases at 60 Hz, ramps at 120 Hz) a settled brick
-    # resting upside down on its studs creeps across the floor (seed 2118: 82 mm in 20 s against
-    # 1.6 mm at 120 Hz), so reports were up to 34 mm off the brick's placement; see
-    # tests/test_resting_bricks.py.
-    steady_stride: PositiveInt = 1
+    # 2: steady phases (cruising, turning at a constant rate, standing still, free arm motions) at
+    # 60 Hz, ramps at 120 Hz. Long steps alone made a settled brick resting upside down on its studs
+    # creep across the floor (seed 2118: 82 mm within 3 s, against 1.6 mm at 120 Hz); the scene's
+    # sleeper (legocli/sim/sleeper.py) puts bricks at rest to sleep and takes long steps only while
+    # every brick sleeps, so the bricks are integrated at 120 Hz whenever they move (0.7 mm).
+    # See tests/test_resting_bricks.py; 1 integrates every step at 120 Hz, without the sleeper.
+    steady_stride: PositiveInt = 2
 
     def __post_init__(self) -> None:
         check_section(self, "sim")
