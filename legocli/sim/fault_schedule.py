@@ -256,8 +256,8 @@ class FaultScheduler:
                 pb.resetBasePositionAndOrientation(o, (ox + dx, oy + dy, oz), o_orn, physicsClientId=c)
             moved = [body, *others]
             if not any(self._overlaps(m, exclude=moved) for m in moved):
-                for m in moved:
-                    pb.changeDynamics(m, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
+                for m in moved:  # teleported: a sleeping brick would float where it was put
+                    self.scene.wake(m)
                 return h, others
             for m in moved:
                 pb.resetBasePositionAndOrientation(m, *start[m], physicsClientId=c)

@@ -144,6 +144,13 @@ class Scene:
         if sleeper is not None:
             sleeper.update(n)
 
+    def wake(self, body: int) -> None:
+        """Wake a body moved by hand (a fault's nudge), and tell the sleeper it is awake."""
+        if self.sleeper is not None:
+            self.sleeper.wake(body)
+        else:
+            pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.client)
+
     @property
     def time_s(self) -> float:
         """Simulated time since the scene was built, seconds (integer steps times dt)."""

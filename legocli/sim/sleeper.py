@@ -37,6 +37,10 @@ REST_TURN_RAD = math.radians(1.0)
 """... and turns by less than this from it."""
 REST_TIME_S = 0.5
 """... for this long before it is put to sleep."""
+ROBOT_REACH_M = 1.5
+"""While every brick sleeps, only bricks this near the robot's centre of mass (in x and in y) are
+read: the gripper reaches 0.95 m ahead of ``base_link`` (plus the fingers and a brick), the base's
+corners 0.54 m from it."""
 
 
 class BrickSleeper:
@@ -73,16 +77,26 @@ class BrickSleeper:
         return body in self._asleep
 
     def update(self, steps: int) -> None:
-        """Account for ``steps`` physics steps just taken: wake, rest and sleep the bricks."""
-        for body in self.bodies:
-            pose = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        """Account for ``steps`` physics steps just taken: wake, rest and sleep the bricks.
+
+        While every brick sleeps, only what the robot can reach is read: nothing else can wake a
+        brick then but :meth:`wake` (a sleeping brick is woken by an awake body touching it).
+        """
+        c = self.client
+        bodies = self.bodies
+        if self.all_asleep and self.robot_body is not None:
+            rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=c)[0]
+            reach = ROBOT_REACH_M
+            bodies = [
+                b for b in bodies if abs(self._asleep[b][0][0] - rx) < reach and abs(self._asleep[b][0][1] - ry) < reach
+            ]
+        for body in bodies:
+            pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             slept = self._asleep.get(body)
             if slept is not None:
                 if pose == slept:
                     continue
-                del self._asleep[body]  # woken: touched, nudged or let go
-                self.wakes += 1
-                self._anchor[body], self._rest_s[body] = pose, 0.0
+                self._woken(body, pose)
                 continue
             dozing = self._dozing.pop(body, None)
             if dozing is not None and pose == dozing:
@@ -95,6 +109,17 @@ class BrickSleeper:
             self._rest_s[body] += steps * self.dt_s
             if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
                 self._sleep(body, pose)
+
+    def wake(self, body: int) -> None:
+        """Wake ``body`` (moved by hand: a fault's nudge); an awake body is left as it is."""
+        pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.client)
+        if body in self._asleep:
+            self._woken(body, pb.getBasePositionAndOrientation(body, physicsClientId=self.client))
+
+    def _woken(self, body: int, pose) -> None:
+        del self._asleep[body]  # touched, nudged or let go
+        self.wakes += 1
+        self._anchor[body], self._rest_s[body] = pose, 0.0
 
     def _sleep(self, body: int, pose) -> None:
         # Bullet integrates a body once more in the step after it is sent to sleep, and wakes it if
