@@ -1,7 +1,7 @@
 """Physics rate study: stop, grasp and localization errors, and CPU time, at each physics rate.
 
 Usage: python benchmarks/bench_physics_rate.py [--rates 120 60] [--assignment 2] [--seeds 5] [--start-seed 100]
-       [--iterations N]
+       [--iterations N] [--strides 1 2]
 
 For each rate, runs the same seeds' episodes (trace off) with ``sim.physics_dt_s = 1 / rate``; the
 control loop stays at 60 Hz (or at the physics rate when that is lower, since control runs on
@@ -14,7 +14,9 @@ whole physics steps). Prints, per rate:
 * grasp errors: at each attach, the brick centre's horizontal offset from the tool centre point
   and its height offset, in the tool frame (ground truth, read by this benchmark only), median and
   max; and the number of grasps, picks that failed, bricks in the right basket;
-* CPU time of the episodes and the physics steps taken.
+* CPU time of the episodes, the clock's steps and the physics steps taken (``pybullet.stepSimulation``
+  calls, the settling of the world and the robot included: fewer than the clock's with
+  ``sim.steady_stride`` 2, which ``--strides`` sets).
 
 All rates share the seeds, so the columns compare the same worlds.
 """
@@ -34,6 +36,7 @@ from legocli.mission.episode import Episode
 from legocli.mission.outputs import build_summary
 from legocli.mission.runner import load_inputs, make_config
 from legocli.sim.gripper import FrictionGrasp
+from legocli.sim.scene import Scene
 
 _grasp_offsets: list[tuple[float, float]] = []
 _original_attach = FrictionGrasp._attach
@@ -52,6 +55,17 @@ def _recording_attach(self: FrictionGrasp, body: int, opening_m: float) -> None:
 
 
 FrictionGrasp._attach = _recording_attach
+_physics_steps = [0]
+_original_step = Scene.step
+
+
+def _counting_step(self: Scene, n: int = 1, stride: int = 1) -> None:
+    """Scene.step, also counting the physics steps it took (at the stride the scene chose)."""
+    _original_step(self, n, stride)
+    _physics_steps[0] += n // self._stride
+
+
+Scene.step = _counting_step
 
 
 def _stats(values, scale: float = 1.0, unit: str = "") -> str:
@@ -61,18 +75,23 @@ def _stats(values, scale: float = 1.0, unit: str = "") -> str:
     return f"median {statistics.median(v):.2f}{unit}, max {max(v):.2f}{unit}"
 
 
-def run_rate(assignment: int, rate_hz: float, seeds: range, iterations: int | None = None) -> dict:
-    """Episodes of the seeds at one physics rate; the figures of the module docstring."""
+def run_rate(
+    assignment: int, rate_hz: float, seeds: range, iterations: int | None = None, stride: int | None = None
+) -> dict:
+    """Episodes of the seeds at one physics rate (and steady stride); the figures of the module docstring."""
     cfg = make_config(assignment)
     control_dt = max(1.0 / 60.0, 1.0 / rate_hz)
     sim = dataclasses.replace(cfg.sim, physics_dt_s=1.0 / rate_hz, control_dt_s=control_dt)
     if iterations is not None:
         sim = dataclasses.replace(sim, solver_iterations=iterations)
+    if stride is not None:
+        sim = dataclasses.replace(sim, steady_stride=stride)
     cfg = cfg.replace(
         sim=sim,
         trace=dataclasses.replace(cfg.trace, enabled=False),
     )
     _grasp_offsets.clear()
+    _physics_steps[0] = 0
     stops_xy, stops_yaw, estimates, loc, right, bricks, failed, steps = [], [], [], [], 0, 0, 0, 0
     cpu0 = time.process_time()
     for seed in seeds:
@@ -91,6 +110,7 @@ def run_rate(assignment: int, rate_hz: float, seeds: range, iterations: int | No
     return {
         "cpu_s": time.process_time() - cpu0,
         "steps": steps,
+        "physics_steps": _physics_steps[0],
         "stop_xy": stops_xy,
         "stop_yaw": stops_yaw,
         "estimate": estimates,
@@ -110,12 +130,18 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--start-seed", type=int, default=100)
     ap.add_argument("--iterations", type=int, default=None, help="solver iterations (default: the config's)")
+    ap.add_argument("--strides", type=int, nargs="+", default=[None], help="sim.steady_stride (default: the config's)")
     args = ap.parse_args()
     seeds = range(args.start_seed, args.start_seed + args.seeds)
     print(f"assignment {args.assignment}, seeds {seeds.start}-{seeds.stop - 1}")
-    for rate in args.rates:
-        r = run_rate(args.assignment, rate, seeds, args.iterations)
-        print(f"== physics {rate:g} Hz: {r['steps']} steps, CPU {r['cpu_s']:.1f} s", flush=True)
+    for rate, stride in [(rate, stride) for rate in args.rates for stride in args.strides]:
+        r = run_rate(args.assignment, rate, seeds, args.iterations, stride)
+        at = "" if stride is None else f", steady stride {stride}"
+        print(
+            f"== physics {rate:g} Hz{at}: {r['steps']} steps of the clock, {r['physics_steps']} physics steps, "
+            f"CPU {r['cpu_s']:.1f} s",
+            flush=True,
+        )
         print(f"   stop position error     {_stats(r['stop_xy'], 1000, ' mm')}")
         print(f"   stop heading error      {_stats(r['stop_yaw'], 1000, ' mrad')}")
         print(f"   pose estimate at stops  {_stats(r['estimate'], 1000, ' mm')}")
