@@ -5,11 +5,12 @@ equilibrium by the first 1/60 s steps: on seed 2118's world two such bricks slid
 tens of degrees within 3 s before coming to rest (tests/test_resting_bricks.py). A sleeping body is
 not integrated at all, so it cannot creep at any step. PyBullet wakes a sleeping body when an awake
 one (the robot, a falling brick) touches it, and ``changeDynamics(activationState=WAKE_UP)`` does on
-demand (a fault's nudge, the grip letting go). Bullet's own sleeping (after 2 s below
-0.05 m^2/s^2) comes too late: the damage is done in the first second.
+demand: the grip letting go, and a fault's nudge through :meth:`legocli.sim.scene.Scene.wake` (a
+sleeping brick moved by hand would float where it was put). Bullet's own sleeping (after 2 s below
+0.05 m^2/s^2) comes too late: the damage is done in the first half second (6-34 mm).
 
 :class:`BrickSleeper` is the simulator's engine management, never the robot's knowledge: every
-control step it reads the bricks' poses and
+control step it reads the bricks' poses (while all sleep, only those within the robot's reach) and
 
 * puts a brick to sleep once it has stayed within :data:`REST_SHIFT_M` and :data:`REST_TURN_RAD`
   of one pose for :data:`REST_TIME_S` without touching the robot;
