@@ -77,12 +77,13 @@ def test_a_brick_dropped_on_a_sleeping_brick_wakes_it():
         _steady(scene, 1.5)
         assert scene.sleeper.all_asleep and not _integrated(scene, bottom)
         pb.resetBasePositionAndOrientation(top, (0.0, 0.0, 0.12), (0, 0, 0, 1), physicsClientId=scene.client)
-        pb.changeDynamics(top, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=scene.client)
+        scene.wake(top)
         before = _pose(scene, bottom)
         _steady(scene, 0.5)
-        assert _pose(scene, bottom) != before and not scene.sleeper.is_asleep(bottom)
-        _steady(scene, 2.0)
-        assert scene.sleeper.all_asleep  # both at rest again
+        assert scene._stride == 1  # short steps while the top brick falls and settles
+        assert _pose(scene, bottom) != before  # woken by the touch
+        _steady(scene, 3.5)  # the top one leans on the bottom one, creeping a little at first
+        assert scene.sleeper.all_asleep and scene.sleeper.wakes >= 2  # both at rest again, asleep
 
 
 def test_a_teleported_brick_floats_unless_woken_which_a_nudge_does():

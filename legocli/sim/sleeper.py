@@ -10,7 +10,7 @@ sleeping brick moved by hand would float where it was put). Bullet's own sleepin
 0.05 m^2/s^2) comes too late: the damage is done in the first half second (6-34 mm).
 
 :class:`BrickSleeper` is the simulator's engine management, never the robot's knowledge: every
-control step it reads the bricks' poses (while all sleep, only those within the robot's reach) and
+control step it reads the poses of the bricks that matter (see :meth:`BrickSleeper.update`) and
 
 * puts a brick to sleep once it has stayed within :data:`REST_SHIFT_M` and :data:`REST_TURN_RAD`
   of one pose for :data:`REST_TIME_S` without touching the robot;
@@ -80,28 +80,21 @@ class BrickSleeper:
     def update(self, steps: int) -> None:
         """Account for ``steps`` physics steps just taken: wake, rest and sleep the bricks.
 
-        While every brick sleeps, only what the robot can reach is read: nothing else can wake a
-        brick then but :meth:`wake` (a sleeping brick is woken by an awake body touching it).
+        Only what matters is read. While every brick sleeps (long steps), the bricks within the
+        robot's reach: nothing else can wake one then but :meth:`wake` (a sleeping brick is woken by
+        an awake body touching it). While some are awake (short steps), those: a sleeping brick
+        woken meanwhile is caught when the last of them falls asleep, before the next long step.
         """
+        asleep = self._asleep
+        if len(asleep) == len(self.bodies):
+            self._check_sleeping(self._within_reach())
+            return
         c = self.client
-        bodies = self.bodies
-        if self.all_asleep and self.robot_body is not None:
-            rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=c)[0]
-            reach = ROBOT_REACH_M
-            bodies = [
-                b for b in bodies if abs(self._asleep[b][0][0] - rx) < reach and abs(self._asleep[b][0][1] - ry) < reach
-            ]
-        for body in bodies:
+        for body in [b for b in self.bodies if b not in asleep]:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-            slept = self._asleep.get(body)
-            if slept is not None:
-                if pose == slept:
-                    continue
-                self._woken(body, pose)
-                continue
             dozing = self._dozing.pop(body, None)
             if dozing is not None and pose == dozing:
-                self._asleep[body] = pose  # not integrated since the last update: asleep
+                asleep[body] = pose  # not integrated since the last update: asleep
                 continue
             anchor = self._anchor.get(body)
             if anchor is None or not _near(pose, anchor):
@@ -110,6 +103,23 @@ class BrickSleeper:
             self._rest_s[body] += steps * self.dt_s
             if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
                 self._sleep(body, pose)
+        if len(asleep) == len(self.bodies):
+            self._check_sleeping(self.bodies)
+
+    def _within_reach(self) -> list[int]:
+        if self.robot_body is None:
+            return self.bodies
+        rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)[0]
+        reach, asleep = ROBOT_REACH_M, self._asleep
+        return [b for b in self.bodies if abs(asleep[b][0][0] - rx) < reach and abs(asleep[b][0][1] - ry) < reach]
+
+    def _check_sleeping(self, bodies: list[int]) -> None:
+        """Mark awake the sleeping ``bodies`` whose pose has changed (a sleeping pose does not)."""
+        c, asleep = self.client, self._asleep
+        for body in bodies:
+            pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            if pose != asleep[body]:
+                self._woken(body, pose)
 
     def wake(self, body: int) -> None:
         """Wake ``body`` (moved by hand: a fault's nudge); an awake body is left as it is."""
