@@ -132,8 +132,8 @@ class Scene:
         steps are taken only while every brick sleeps: a brick that moves or settles is integrated
         at the short step (see :mod:`legocli.sim.sleeper`).
         """
-        sleeper = self.sleeper
-        if stride > 1 and sleeper is not None and not sleeper.all_asleep:
+        sleeper, long_asked = self.sleeper, stride > 1
+        if long_asked and sleeper is not None and not sleeper.ready_for_long_steps():
             stride = 1
         if stride != self._stride:
             pb.setPhysicsEngineParameter(fixedTimeStep=stride * self.cfg.sim.physics_dt_s, physicsClientId=self.client)
@@ -142,7 +142,10 @@ class Scene:
             pb.stepSimulation(physicsClientId=self.client)
         self.steps += n
         if sleeper is not None:
-            sleeper.update(n)
+            if long_asked:
+                sleeper.update(n)
+            else:  # short steps asked for: nothing to decide until long ones are
+                sleeper.skip(n)
 
     def wake(self, body: int) -> None:
         """Wake a body moved by hand (a fault's nudge), and tell the sleeper it is awake."""

@@ -63,6 +63,7 @@ class BrickSleeper:
         self._rest_s: dict[int, float] = {}
         self._asleep: dict[int, tuple] = {}  # body -> the pose it sleeps at
         self._dozing: dict[int, tuple] = {}  # body -> its pose when last sent to sleep
+        self._skipped_steps = 0  # short steps not looked at (see skip)
         self.sleeps = 0
         """How many times a brick was sent to sleep."""
         self.wakes = 0
@@ -77,20 +78,38 @@ class BrickSleeper:
         """Whether ``body`` sleeps (as of the last :meth:`update`)."""
         return body in self._asleep
 
-    def update(self, steps: int) -> None:
-        """Account for ``steps`` physics steps just taken: wake, rest and sleep the bricks.
+    def skip(self, steps: int) -> None:
+        """Note ``steps`` short physics steps taken without a look: the caller asked for no long
+        steps (a ramp, a grasp), so nothing needs deciding now; :meth:`ready_for_long_steps`
+        catches up when it does. Half of a run's control steps are such, the carrying ones first."""
+        self._skipped_steps += steps
 
-        Only what matters is read. While every brick sleeps (long steps), the bricks within the
-        robot's reach: nothing else can wake one then but :meth:`wake` (a sleeping brick is woken by
-        an awake body touching it). While some are awake (short steps), those: a sleeping brick
-        woken meanwhile is caught when the last of them falls asleep, before the next long step.
+    def ready_for_long_steps(self) -> bool:
+        """Whether every brick sleeps now, after catching up with skipped steps (a full check)."""
+        if self._skipped_steps:
+            self.update(0)
+        return self.all_asleep
+
+    def update(self, steps: int) -> None:
+        """Account for ``steps`` physics steps just taken (and any skipped): wake, rest and sleep
+        the bricks.
+
+        Only what matters is read. After skipped steps, every brick. While every brick sleeps (long
+        steps), the bricks within the robot's reach: nothing else can wake one then but
+        :meth:`wake` (a sleeping brick is woken by an awake body touching it). While some are awake
+        (short steps), those: a sleeping brick woken meanwhile is caught when the last of them falls
+        asleep, before the next long step.
         """
         asleep = self._asleep
+        steps, swept = steps + self._skipped_steps, self._skipped_steps > 0
+        self._skipped_steps = 0
+        woken = self._check_sleeping(list(asleep)) if swept else []
         if len(asleep) == len(self.bodies):
-            self._check_sleeping(self._within_reach())
+            if not swept:
+                self._check_sleeping(self._within_reach())
             return
         c = self.client
-        for body in [b for b in self.bodies if b not in asleep]:
+        for body in [b for b in self.bodies if b not in asleep and b not in woken]:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             dozing = self._dozing.pop(body, None)
             if dozing is not None and pose == dozing:
@@ -103,7 +122,7 @@ class BrickSleeper:
             self._rest_s[body] += steps * self.dt_s
             if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
                 self._sleep(body, pose)
-        if len(asleep) == len(self.bodies):
+        if len(asleep) == len(self.bodies) and not swept:
             self._check_sleeping(self.bodies)
 
     def _within_reach(self) -> list[int]:
@@ -113,13 +132,16 @@ class BrickSleeper:
         reach, asleep = ROBOT_REACH_M, self._asleep
         return [b for b in self.bodies if abs(asleep[b][0][0] - rx) < reach and abs(asleep[b][0][1] - ry) < reach]
 
-    def _check_sleeping(self, bodies: list[int]) -> None:
-        """Mark awake the sleeping ``bodies`` whose pose has changed (a sleeping pose does not)."""
-        c, asleep = self.client, self._asleep
+    def _check_sleeping(self, bodies: list[int]) -> list[int]:
+        """Mark awake the sleeping ``bodies`` whose pose has changed (a sleeping pose does not);
+        returns them."""
+        c, asleep, woken = self.client, self._asleep, []
         for body in bodies:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             if pose != asleep[body]:
                 self._woken(body, pose)
+                woken.append(body)
+        return woken
 
     def wake(self, body: int) -> None:
         """Wake ``body`` (moved by hand: a fault's nudge); an awake body is left as it is."""
