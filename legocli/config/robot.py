@@ -30,8 +30,8 @@ class SimConfig:
         solver_iterations: [iterations] PyBullet's constraint solver iterations per physics step.
         brick_sleeping: let bricks at rest sleep (skipped by the solver until touched).
         steady_stride: [steps] physics steps integrated as one in the steady part of a motion
-            (cruising, turning at a constant rate, standing still): a divisor of the physics steps
-            per control step; 1 integrates every step.
+            (cruising, turning at a constant rate, standing still) while every brick sleeps: a
+            divisor of the physics steps per control step; 1 integrates every step.
     """
 
     # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
