@@ -194,6 +194,7 @@ def build_rig(
             loop.on_step.append(lambda loop: grasp.update())
             # Squeezing fingers on a brick do not hold it steadily at long physics steps.
             loop.stride_allowed = lambda: not grasp.squeezing
+            scene.track_grip(grasp)  # the carried brick moves with the arm: no reason for short steps
             if cfg.faults.enabled:
                 faults.grasp = grasp
             # The gripper's object-lost signal (the fingers closing past what they held) stops the base.

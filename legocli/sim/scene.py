@@ -147,6 +147,12 @@ class Scene:
             else:  # short steps asked for: nothing to decide until long ones are
                 sleeper.skip(n)
 
+    def track_grip(self, grasp) -> None:
+        """Let long steps be taken while ``grasp`` (the simulator's grip, with ``held``) carries a
+        brick, every other brick asleep: the carried one rides on the arm (see ``sim.steady_stride``)."""
+        if self.sleeper is not None:
+            self.sleeper.held = lambda: grasp.held
+
     def wake(self, body: int) -> None:
         """Wake a body moved by hand (a fault's nudge), and tell the sleeper it is awake."""
         if self.sleeper is not None:

@@ -29,6 +29,7 @@ is a mean speed below 2 mm/s and 0.035 rad/s.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import pybullet as pb
 
@@ -64,6 +65,10 @@ class BrickSleeper:
         self._asleep: dict[int, tuple] = {}  # body -> the pose it sleeps at
         self._dozing: dict[int, tuple] = {}  # body -> its pose when last sent to sleep
         self._skipped_steps = 0  # short steps not looked at (see skip)
+        self._long_steps = False  # every brick but the carried one slept at the last update
+        self.held: Callable[[], int | None] | None = None
+        """The brick the gripper carries, if any (the simulator's grip): long steps are taken while
+        it is awake, every other brick asleep."""
         self.sleeps = 0
         """How many times a brick was sent to sleep."""
         self.wakes = 0
@@ -81,33 +86,34 @@ class BrickSleeper:
     def skip(self, steps: int) -> None:
         """Note ``steps`` short physics steps taken without a look: the caller asked for no long
         steps (a ramp, a grasp), so nothing needs deciding now; :meth:`ready_for_long_steps`
-        catches up when it does. Half of a run's control steps are such, the carrying ones first."""
+        catches up when it does."""
         self._skipped_steps += steps
 
     def ready_for_long_steps(self) -> bool:
-        """Whether every brick sleeps now, after catching up with skipped steps (a full check)."""
+        """Whether every brick but the carried one sleeps now (after catching up with skipped steps)."""
         if self._skipped_steps:
             self.update(0)
-        return self.all_asleep
+        return self._others_asleep()
+
+    def _others_asleep(self) -> bool:
+        held = self.held() if self.held is not None else None
+        awake_held = held is not None and held not in self._asleep
+        return len(self._asleep) + awake_held == len(self.bodies)
 
     def update(self, steps: int) -> None:
         """Account for ``steps`` physics steps just taken (and any skipped): wake, rest and sleep
         the bricks.
 
-        Only what matters is read. After skipped steps, every brick. While every brick sleeps (long
-        steps), the bricks within the robot's reach: nothing else can wake one then but
-        :meth:`wake` (a sleeping brick is woken by an awake body touching it). While some are awake
-        (short steps), those: a sleeping brick woken meanwhile is caught when the last of them falls
-        asleep, before the next long step.
+        Only what matters is read: after skipped steps, every brick; else the awake ones and, while
+        long steps are taken (every brick but the carried one sleeps), the sleeping ones within the
+        robot's reach: nothing else can wake one then but :meth:`wake` (a sleeping brick is woken by
+        an awake body touching it). A sleeping brick woken while others were awake (short steps) is
+        caught when the last of them falls asleep, before the next long step.
         """
         asleep = self._asleep
         steps, swept = steps + self._skipped_steps, self._skipped_steps > 0
         self._skipped_steps = 0
         woken = self._check_sleeping(list(asleep)) if swept else []
-        if len(asleep) == len(self.bodies):
-            if not swept:
-                self._check_sleeping(self._within_reach())
-            return
         c = self.client
         for body in [b for b in self.bodies if b not in asleep and b not in woken]:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
@@ -122,15 +128,18 @@ class BrickSleeper:
             self._rest_s[body] += steps * self.dt_s
             if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
                 self._sleep(body, pose)
-        if len(asleep) == len(self.bodies) and not swept:
-            self._check_sleeping(self.bodies)
+        long_steps = self._others_asleep()
+        if long_steps and not swept:
+            self._check_sleeping(self._within_reach() if self._long_steps else list(asleep))
+        self._long_steps = self._others_asleep()
 
     def _within_reach(self) -> list[int]:
+        asleep = self._asleep
         if self.robot_body is None:
-            return self.bodies
+            return list(asleep)
         rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)[0]
-        reach, asleep = ROBOT_REACH_M, self._asleep
-        return [b for b in self.bodies if abs(asleep[b][0][0] - rx) < reach and abs(asleep[b][0][1] - ry) < reach]
+        reach = ROBOT_REACH_M
+        return [b for b, ((x, y, _), _) in asleep.items() if abs(x - rx) < reach and abs(y - ry) < reach]
 
     def _check_sleeping(self, bodies: list[int]) -> list[int]:
         """Mark awake the sleeping ``bodies`` whose pose has changed (a sleeping pose does not);
