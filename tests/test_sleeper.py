@@ -103,3 +103,22 @@ def test_a_teleported_brick_floats_unless_woken_which_a_nudge_does():
         assert _integrated(scene, brick)  # the nudge woke it
         scene.step(2, STRIDE)
         assert not scene.sleeper.is_asleep(brick) and scene._stride == 1
+
+
+def test_long_steps_go_on_while_the_gripper_carries_a_brick_and_every_other_sleeps():
+    with _scene([(0.0, 0.0, 0.0), (0.3, 0.0, 0.0)]) as scene:
+        other, carried = scene.brick_bodies
+        _steady(scene, 1.5)
+        scene.wake(carried)  # picked up, say
+        scene.step(2, STRIDE)
+        assert scene._stride == 1  # an awake brick: short steps
+
+        class Grip:
+            held = carried
+
+        scene.track_grip(Grip)
+        scene.step(2, STRIDE)
+        assert scene._stride == STRIDE and not scene.sleeper.is_asleep(carried)
+        scene.wake(other)
+        scene.step(2, STRIDE)
+        assert scene._stride == 1  # another brick awake: short steps again
