@@ -30,8 +30,8 @@ class SimConfig:
         solver_iterations: [iterations] PyBullet's constraint solver iterations per physics step.
         brick_sleeping: let bricks at rest sleep (skipped by the solver until touched).
         steady_stride: [steps] physics steps integrated as one in the steady part of a motion
-            (cruising, turning at a constant rate, standing still) while every brick sleeps: a
-            divisor of the physics steps per control step; 1 integrates every step.
+            (cruising, turning at a constant rate, standing still) while every brick but a carried
+            one sleeps: a divisor of the physics steps per control step; 1 integrates every step.
     """
 
     # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
@@ -45,7 +45,8 @@ class SimConfig:
     # 60 Hz, ramps at 120 Hz. Long steps alone made a settled brick resting upside down on its studs
     # creep across the floor (seed 2118: 82 mm within 3 s, against 1.6 mm at 120 Hz); the scene's
     # sleeper (legocli/sim/sleeper.py) puts bricks at rest to sleep and takes long steps only while
-    # every brick sleeps, so the bricks are integrated at 120 Hz whenever they move (0.7 mm).
+    # every brick but a carried one sleeps, so bricks are integrated at 120 Hz whenever they move
+    # on their own (0.7 mm).
     # See tests/test_resting_bricks.py; 1 integrates every step at 120 Hz, without the sleeper.
     steady_stride: PositiveInt = 2
 

@@ -129,7 +129,7 @@ class Scene:
         With ``stride`` > 1 (a divisor of ``n``), every ``stride`` steps are integrated as one step of
         ``stride`` times the time step: for steady motion, where the dynamics allow it. Time is still
         counted in fixed steps, so the clock reads the same either way. With a :attr:`sleeper`, long
-        steps are taken only while every brick sleeps: a brick that moves or settles is integrated
+        steps are taken only while every brick but a carried one sleeps: a brick that moves or settles is integrated
         at the short step (see :mod:`legocli.sim.sleeper`).
         """
         sleeper, long_asked = self.sleeper, stride > 1

@@ -16,8 +16,9 @@ control step it reads the poses of the bricks that matter (see :meth:`BrickSleep
   of one pose for :data:`REST_TIME_S` without touching the robot;
 * notices a sleeping brick has been woken when its pose changes at all (a sleeping body's pose is
   not integrated, so it stays the same to the bit);
-* says whether every brick sleeps (:attr:`BrickSleeper.all_asleep`): only then does the scene take
-  long steps, so that a brick that moves or settles is always integrated at the short step.
+* says whether every brick but the carried one sleeps (:meth:`BrickSleeper.ready_for_long_steps`):
+  only then does the scene take long steps, so that a brick that moves or settles on its own is
+  always integrated at the short step (the carried one rides on the arm).
 
 Why poses and not velocities: the instantaneous velocity of a brick resting on the floor at the
 120 Hz step jitters (measured up to 58 mm/s and 1.7 rad/s on seed 2118's bricks at rest) while its
@@ -40,7 +41,7 @@ REST_TURN_RAD = math.radians(1.0)
 REST_TIME_S = 0.5
 """... for this long before it is put to sleep."""
 ROBOT_REACH_M = 1.5
-"""While every brick sleeps, only bricks this near the robot's centre of mass (in x and in y) are
+"""While long steps are taken, only sleeping bricks this near the robot's centre of mass (in x and in y) are
 read: the gripper reaches 0.95 m ahead of ``base_link`` (plus the fingers and a brick), the base's
 corners 0.54 m from it."""
 
