@@ -240,6 +240,7 @@ class BrickHandler:
         def to_basket() -> None:
             approach_point(rig, basket_xy, cfg.arm.basket_stop_distance_m)
 
+        re_approached = False
         while True:
             if approach and not self.carrying(task, to_basket):
                 return
@@ -249,6 +250,10 @@ class BrickHandler:
             before_m, _ = fresh_upper_depth(rig, self.log)
             est = self.landmarks.observe(before_m, rig.estimated_pose(), cfg.base.arrival_check_time_s)
             stored = store(rig.arm, est, basket_xy, cfg.baskets)
+            if not stored.success and not approach and not re_approached:
+                # Standing where it picked the brick up again, beside the basket: go to the basket's stop.
+                re_approached = approach = True
+                continue
             if not stored.success:
                 self.fail(task, f"store failed: {stored.reason}")
                 return

@@ -93,6 +93,13 @@ def _to_base(T_world_base: np.ndarray, xy_world_m, z_m: float) -> np.ndarray:
     return apply(invert(T_world_base), np.array([xy_world_m[0], xy_world_m[1], z_m]))
 
 
+BASE_TURNED_RAD = 0.03
+BASE_SHIFTED_M = 0.02
+"""The estimate moving this much during a store's swing means the base moved under the arm."""
+RELEASE_WALL_CLEARANCE_M = 0.04
+"""A brick is let go only with the gripper at least this far inside the basket's walls (by the pose
+estimate): a 1x4 brick hangs 32 mm from the gripper's centre along its length."""
+
 GRIP_CONFIRM_READINGS = 4
 """Readings in a row the gripper must report an object held before the arm lifts: at the first
 touch the fingers are still centring the brick between them."""
@@ -160,6 +167,20 @@ def store(arm: ArmDriver, est_pose: tuple[float, float, float], basket_xy_m, bas
     if not ok:
         arm.carry()
         return ArmOutcome(False, arm.loop.mission_time_s - t0, "no IK solution above the basket")
+    # An arm swung out near its reach can turn the braked base under it (by 0.18 rad once, where
+    # 10-20 mrad is usual). The estimate follows the pose sensor only slowly, so when it has moved
+    # noticeably, stand still and re-localize before asking where the gripper is.
+    pose = arm.loop.pose
+    turned = abs(math.remainder(pose.yaw_rad - est_pose[2], 2.0 * math.pi))
+    if turned > BASE_TURNED_RAD or math.hypot(pose.x_m - est_pose[0], pose.y_m - est_pose[1]) > BASE_SHIFTED_M:
+        pose = arm.loop.relocalize(arm.loop.cfg.base.arrival_check_time_s)
+    x, y, _ = apply(se3_from_se2(pose.x_m, pose.y_m, pose.yaw_rad), above)
+    off_m = math.hypot(x - basket_xy_m[0], y - basket_xy_m[1])
+    if off_m > baskets.inner_size_m / 2.0 - RELEASE_WALL_CLEARANCE_M:
+        arm.carry()
+        return ArmOutcome(
+            False, arm.loop.mission_time_s - t0, f"the base turned under the arm: the gripper was {off_m:.2f} m off"
+        )
     arm.set_gripper(GRIPPER_MAX_OPENING_M)  # the simulator's grip lets go as the fingers open
     arm.carry(free=True)
     return ArmOutcome(True, arm.loop.mission_time_s - t0)
