@@ -187,7 +187,7 @@ class FrictionGrasp:
         self._squeezing = False
         self._stalled_steps = 0
         self._held_steps = 0
-        self._stops: tuple[float, float] | None = None
+        self._stopped = False  # the held brick stops the fingers as joint limits
         self._finger_limits = [
             tuple(pb.getJointInfo(robot.body, j, physicsClientId=self.client)[8:10]) for j in robot.fingers
         ]
@@ -210,12 +210,12 @@ class FrictionGrasp:
             body = self._squeezed_body() if self._stalled_steps >= ATTACH_AFTER_STEPS else None
             if body is not None:
                 self._attach(body, opening)
-        if self.held is not None and self._stops is None:
+        if self.held is not None and not self._stopped:
             self._held_steps += 1
             if self._held_steps >= STOPS_AFTER_STEPS:
                 self._set_finger_stops(q_l, q_r)
         # Closing on or squeezing a brick the fingers touch: they are commanded narrower than they are.
-        squeezing = target < opening - SQUEEZE_LAG_M and self._stops is None
+        squeezing = target < opening - SQUEEZE_LAG_M and not self._stopped
         if squeezing != self._squeezing:
             self._squeezing = squeezing
             pb.setPhysicsEngineParameter(
@@ -225,7 +225,7 @@ class FrictionGrasp:
     @property
     def fingers_stopped(self) -> bool:
         """Whether the held brick now stops the fingers as joint limits (see :meth:`_set_finger_stops`)."""
-        return self._stops is not None
+        return self._stopped
 
     @property
     def squeezing(self) -> bool:
@@ -297,7 +297,7 @@ class FrictionGrasp:
         for j, q, (_, upper) in zip(robot.fingers, (q_left_m, q_right_m), self._finger_limits, strict=True):
             pb.changeDynamics(robot.body, j, jointLowerLimit=q, jointUpperLimit=upper, physicsClientId=c)
         self._collisions(self.held, robot.fingers, False)
-        self._stops = (q_left_m, q_right_m)
+        self._stopped = True
         robot.resend_finger_command()
 
     def _clear_finger_stops(self) -> None:
@@ -305,7 +305,7 @@ class FrictionGrasp:
         c, robot = self.client, self.robot
         for j, (lower, upper) in zip(robot.fingers, self._finger_limits, strict=True):
             pb.changeDynamics(robot.body, j, jointLowerLimit=lower, jointUpperLimit=upper, physicsClientId=c)
-        self._stops, self._held_steps = None, 0
+        self._stopped, self._held_steps = False, 0
         robot.resend_finger_command()
 
     def _let_go(self, push_mps, fingers_too: bool = False) -> int | None:
@@ -315,10 +315,9 @@ class FrictionGrasp:
         c = self.client
         pb.removeConstraint(self._constraint, physicsClientId=c)
         self._constraint, self.held, self._held_opening_m = None, None, math.nan
-        # Stopped by the stand-in, the fingers do not touch the brick: they pass it as they open.
-        fingers_too = fingers_too or self._stops is not None
-        if self._stops is not None:
+        if self._stopped:
             self._clear_finger_stops()
+            fingers_too = True  # stopped by the stand-in, they never touched it: they pass it as they open
         links = (self._palm_link, *self.robot.fingers) if fingers_too else (self._palm_link,)
         self._collisions(body, links, False)
         self._clearing[body] = links
