@@ -22,6 +22,9 @@ from legocli.sim.bodies import T_world_frame, com_to_link
 from legocli.sim.quiet import native_output_silenced
 
 FINGER_SQUEEZE_FORCE_N = 20.0
+MOTOR_POSITION_GAIN = 0.5
+MOTOR_VELOCITY_GAIN = 1.0
+"""PyBullet position-motor gains of the arm's and the fingers' joints (every command uses them)."""
 
 
 class SimRobot:
@@ -222,8 +225,8 @@ class SimRobot:
             targetPositions=targets,
             targetVelocities=qd + [0.0, 0.0],
             forces=self._arm_forces,
-            positionGains=[0.5] * 6 + [0.5, 0.5],
-            velocityGains=[1.0] * 8,
+            positionGains=[MOTOR_POSITION_GAIN] * 8,
+            velocityGains=[MOTOR_VELOCITY_GAIN] * 8,
             physicsClientId=self.client,
         )
 
@@ -241,8 +244,8 @@ class SimRobot:
             targetPositions=[self.finger_target_opening_m / 2.0] * 2,
             targetVelocities=[0.0, 0.0],
             forces=self._arm_forces[-2:],
-            positionGains=[0.5, 0.5],
-            velocityGains=[1.0, 1.0],
+            positionGains=[MOTOR_POSITION_GAIN] * 2,
+            velocityGains=[MOTOR_VELOCITY_GAIN] * 2,
             physicsClientId=self.client,
         )
 
