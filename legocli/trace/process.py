@@ -145,10 +145,10 @@ class RecorderProcess:
 
     def _flush(self) -> None:
         if self._calls:
-            data = pickle.dumps(self._calls, protocol=pickle.HIGHEST_PROTOCOL)
-            self._calls = []
+            calls, self._calls = self._calls, []
             if self._child_gone:
                 return
+            data = pickle.dumps(calls, protocol=pickle.HIGHEST_PROTOCOL)
             try:
                 self._conn.send_bytes(data)
             except OSError:  # the child died; its error is collected at close
