@@ -1,7 +1,7 @@
 """Physics rate study: stop, grasp and localization errors, and CPU time, at each physics rate.
 
 Usage: python benchmarks/bench_physics_rate.py [--rates 120 60] [--assignment 2] [--seeds 5] [--start-seed 100]
-       [--iterations N] [--strides 1 2]
+       [--iterations N] [--strides 1 2] [--turn-strides 2 4]
 
 For each rate, runs the same seeds' episodes (trace off) with ``sim.physics_dt_s = 1 / rate``; the
 control loop stays at 60 Hz (or at the physics rate when that is lower, since control runs on
@@ -16,7 +16,8 @@ whole physics steps). Prints, per rate:
   max; and the number of grasps, picks that failed, bricks in the right basket;
 * CPU time of the episodes, the clock's steps and the physics steps taken (``pybullet.stepSimulation``
   calls, the settling of the world and the robot included: fewer than the clock's with
-  ``sim.steady_stride`` 2, which ``--strides`` sets).
+  ``sim.steady_stride`` 2, which ``--strides`` sets, and ``sim.turn_stride`` 4, which
+  ``--turn-strides`` sets).
 
 All rates share the seeds, so the columns compare the same worlds.
 """
@@ -76,7 +77,12 @@ def _stats(values, scale: float = 1.0, unit: str = "") -> str:
 
 
 def run_rate(
-    assignment: int, rate_hz: float, seeds: range, iterations: int | None = None, stride: int | None = None
+    assignment: int,
+    rate_hz: float,
+    seeds: range,
+    iterations: int | None = None,
+    stride: int | None = None,
+    turn_stride: int | None = None,
 ) -> dict:
     """Episodes of the seeds at one physics rate (and steady stride); the figures of the module docstring."""
     cfg = make_config(assignment)
@@ -86,6 +92,8 @@ def run_rate(
         sim = dataclasses.replace(sim, solver_iterations=iterations)
     if stride is not None:
         sim = dataclasses.replace(sim, steady_stride=stride)
+    if turn_stride is not None:
+        sim = dataclasses.replace(sim, turn_stride=turn_stride)
     cfg = cfg.replace(
         sim=sim,
         trace=dataclasses.replace(cfg.trace, enabled=False),
@@ -131,12 +139,15 @@ def main() -> None:
     ap.add_argument("--start-seed", type=int, default=100)
     ap.add_argument("--iterations", type=int, default=None, help="solver iterations (default: the config's)")
     ap.add_argument("--strides", type=int, nargs="+", default=[None], help="sim.steady_stride (default: the config's)")
+    ap.add_argument("--turn-strides", type=int, nargs="+", default=[None], help="sim.turn_stride (default: the config's)")
     args = ap.parse_args()
     seeds = range(args.start_seed, args.start_seed + args.seeds)
     print(f"assignment {args.assignment}, seeds {seeds.start}-{seeds.stop - 1}")
-    for rate, stride in [(rate, stride) for rate in args.rates for stride in args.strides]:
-        r = run_rate(args.assignment, rate, seeds, args.iterations, stride)
+    runs = [(rate, stride, turn) for rate in args.rates for stride in args.strides for turn in args.turn_strides]
+    for rate, stride, turn in runs:
+        r = run_rate(args.assignment, rate, seeds, args.iterations, stride, turn)
         at = "" if stride is None else f", steady stride {stride}"
+        at += "" if turn is None else f", turn stride {turn}"
         print(
             f"== physics {rate:g} Hz{at}: {r['steps']} steps of the clock, {r['physics_steps']} physics steps, "
             f"CPU {r['cpu_s']:.1f} s",

@@ -60,3 +60,38 @@ def test_the_steady_window_leaves_out_the_ramps():
     assert _steady_window(100, 0.25, 1 / 60, ramps_down=False) == (15, 100)
     first, last = _steady_window(10, 0.25, 1 / 60, ramps_down=True)
     assert first >= last  # too short to have a steady part
+
+
+def _turn_rig(turn_stride: int):
+    cfg, scene, loop = _rig(2)
+    cfg = cfg.replace(sim=dataclasses.replace(cfg.sim, turn_stride=turn_stride))
+    loop.cfg = cfg
+    return cfg, scene, ControlLoop(cfg, scene, loop.sensor, PoseEstimate(0.0, 0.0, 0.0))
+
+
+def test_a_steady_turn_step_spans_two_periods_in_one_long_physics_step():
+    cfg, scene, loop = _turn_rig(4)
+    with scene:
+        calls = []
+        original = pb.stepSimulation
+        pb.stepSimulation = lambda **kw: calls.append(1) or original(**kw)
+        try:
+            assert loop.turn_step(0.0, steady_ahead=5) == 2
+            assert (scene.steps, len(calls)) == (60 + 4, 1)
+            assert loop.turn_step(0.0, steady_ahead=1) == 1  # one period left: not two
+            assert (scene.steps, len(calls)) == (60 + 6, 2)
+            assert loop.turn_step(0.0, steady_ahead=0) == 1  # a ramp: every physics step
+            assert (scene.steps, len(calls)) == (60 + 8, 4)
+        finally:
+            pb.stepSimulation = original
+
+
+def test_a_turn_at_30_hz_ends_where_one_at_60_hz_does():
+    ends = []
+    for turn_stride in (2, 4):
+        _, scene, loop = _turn_rig(turn_stride)
+        with scene:
+            BaseDriver(loop, loop.cfg.base).turn_to(2.0, loop.cfg.base.turn_rate_first_radps)
+            ends.append(loop.robot.true_base_pose())
+    (x1, y1, yaw1), (x2, y2, yaw2) = ends
+    assert abs(x1 - x2) < 0.005 and abs(y1 - y2) < 0.005 and abs(yaw1 - yaw2) < 0.005

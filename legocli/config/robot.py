@@ -32,6 +32,9 @@ class SimConfig:
         steady_stride: [steps] physics steps integrated as one in the steady part of a motion
             (cruising, turning at a constant rate, standing still) while every brick but a carried
             one sleeps: a divisor of the physics steps per control step; 1 integrates every step.
+        turn_stride: [steps] the same for the steady part of a turn on the spot: a divisor of the
+            physics steps per control step, or a multiple of them, when one control step of the
+            turn spans that many physics steps' worth of control periods with the turn rate held.
     """
 
     # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
@@ -49,6 +52,12 @@ class SimConfig:
     # on their own (0.7 mm).
     # See tests/test_resting_bricks.py; 1 integrates every step at 120 Hz, without the sleeper.
     steady_stride: PositiveInt = 2
+    # 4: a turn at a constant rate is integrated at 30 Hz, its control steps spanning two periods
+    # (the rate held, as by a 30 Hz controller: a turn on the spot is open loop in time anyway).
+    # Measured on assignment 2 (bench_physics_rate.py --turn-strides, seeds 2700-2705): stop
+    # errors as at 60 Hz (median 21 mm, max 39 mm) for 12 % less CPU. Not for driving: at 30 Hz
+    # physics the wheels' contacts doubled the worst stop error (69 mm), and 15 Hz turns lost bricks.
+    turn_stride: PositiveInt = 4
 
     def __post_init__(self) -> None:
         check_section(self, "sim")
@@ -66,6 +75,15 @@ class SimConfig:
                 self.steady_stride,
                 f"a divisor of the {self.steps_per_control} physics steps per control step",
                 ("sim.steady_stride", "sim.control_dt_s", "sim.physics_dt_s"),
+            )
+
+        n, turn = self.steps_per_control, self.turn_stride
+        if n % turn and turn % n:
+            raise FieldError(
+                "sim.turn_stride",
+                turn,
+                f"a divisor or a multiple of the {n} physics steps per control step",
+                ("sim.turn_stride", "sim.control_dt_s", "sim.physics_dt_s"),
             )
 
     @property

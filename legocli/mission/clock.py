@@ -54,6 +54,11 @@ class ControlLoop:
         self.mission_start_step = scene.steps
         self._physics_dt_s = cfg.sim.physics_dt_s
         self.steady_stride = cfg.sim.steady_stride
+        spc, turn = self.steps_per_control, cfg.sim.turn_stride
+        self.turn_periods = max(1, turn // spc)
+        """Control periods one control step of a steady turn spans (``sim.turn_stride`` over the
+        physics steps per control step, at least 1)."""
+        self._turn_strides = (turn if turn > spc else 1, min(turn, spc))  # (several periods, one)
         self.stride_allowed: Callable[[], bool] = lambda: True
         """The physics' say whether a steady phase may take long steps now (the rig sets it: not
         while the fingers squeeze a brick, whose soft contacts need the short step)."""
@@ -97,8 +102,33 @@ class ControlLoop:
             MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
         """
         self.check_budget()
-        v = rate_limit(self.twist[0], v_mps, self._dv)
-        w = rate_limit(self.twist[1], omega_radps, self._dw)
+        self._advance(v_mps, omega_radps, 1, self.steady_stride if steady and self.stride_allowed() else 1)
+
+    def turn_step(self, omega_radps: float, steady_ahead: int) -> int:
+        """One control step of a turn on the spot; returns the control periods it advanced.
+
+        ``steady_ahead``: control periods from now on for which the turn stays at its constant
+        rate (0 in its ramps). A steady turn takes long physics steps (``sim.turn_stride``) and,
+        with :attr:`turn_periods` of them left, spans that many periods with the rate held, as a
+        slower controller would: the turn is open loop in time, nothing to correct meanwhile. The
+        pose sensor is still read and blended once per period (at the step's end).
+
+        Raises:
+            MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
+        """
+        self.check_budget()
+        periods, stride = 1, 1
+        if steady_ahead and self.stride_allowed():
+            periods = self.turn_periods if steady_ahead >= self.turn_periods else 1
+            stride = self._turn_strides[0] if periods > 1 else self._turn_strides[1]
+        self._advance(0.0, omega_radps, periods, stride)
+        return periods
+
+    def _advance(self, v_mps: float, omega_radps: float, periods: int, stride: int) -> None:
+        """Command the twist (rate-limited over ``periods``), step physics ``periods`` control
+        periods at ``stride``, then odometry, one pose reading per period and the hooks."""
+        v = rate_limit(self.twist[0], v_mps, self._dv * periods)
+        w = rate_limit(self.twist[1], omega_radps, self._dw * periods)
         if (v, w) == (0.0, 0.0):
             if not self._braked:
                 self.robot.brake()
@@ -109,11 +139,11 @@ class ControlLoop:
             )
             self._braked = False
         self.twist = (v, w)
-        stride = self.steady_stride if steady and self.stride_allowed() else 1
-        self.scene.step(self.steps_per_control, stride)
+        self.scene.step(self.steps_per_control * periods, stride)
         self.estimator.predict(*self.robot.wheel_angles())
-        self._last_reading = self.sensor.read()
-        self.estimator.correct(*self._last_reading)
+        for _ in range(periods):
+            self._last_reading = self.sensor.read()
+            self.estimator.correct(*self._last_reading)
         for hook in self.on_step:
             hook(self)
 

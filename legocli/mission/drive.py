@@ -57,9 +57,10 @@ class BaseDriver:
         n = round(turn.duration_s / dt)
         # The turn's ramp down is the stop() after the loop: steady up to its last step.
         first, last = _steady_window(n, abs(turn.omega_radps) / self.base.max_angular_accel_radps2, dt, False)
-        for k in range(n):
+        k = 0
+        while k < n:
             self._check()
-            self.loop.step(0.0, turn.omega_radps, steady=first <= k < last)
+            k += self.loop.turn_step(turn.omega_radps, last - k if first <= k < last else 0)
         self.loop.stop()
 
     def turn_to(self, yaw_rad: float, turn_rate_radps: float) -> None:
