@@ -139,7 +139,9 @@ def main() -> None:
     ap.add_argument("--start-seed", type=int, default=100)
     ap.add_argument("--iterations", type=int, default=None, help="solver iterations (default: the config's)")
     ap.add_argument("--strides", type=int, nargs="+", default=[None], help="sim.steady_stride (default: the config's)")
-    ap.add_argument("--turn-strides", type=int, nargs="+", default=[None], help="sim.turn_stride (default: the config's)")
+    ap.add_argument(
+        "--turn-strides", type=int, nargs="+", default=[None], help="sim.turn_stride (default: the config's)"
+    )
     args = ap.parse_args()
     seeds = range(args.start_seed, args.start_seed + args.seeds)
     print(f"assignment {args.assignment}, seeds {seeds.start}-{seeds.stop - 1}")

@@ -84,7 +84,8 @@ class Scene:
         self._stride = 1
         self.sleeper: BrickSleeper | None = None
         """Puts resting bricks to sleep, so that long steps cannot make them creep; only with
-        ``sim.steady_stride`` or ``sim.turn_stride`` > 1 (at 1 every step is short, and the physics stays what it was)."""
+        ``sim.steady_stride`` or ``sim.turn_stride`` > 1 (at 1 every step is short, and the physics
+        stays what it was)."""
         if max(cfg.sim.steady_stride, cfg.sim.turn_stride) > 1 and cfg.sim.brick_sleeping:
             self.sleeper = BrickSleeper(c, self.brick_bodies, cfg.sim.physics_dt_s)
 
