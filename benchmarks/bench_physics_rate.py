@@ -2,6 +2,7 @@
 
 Usage: python benchmarks/bench_physics_rate.py [--rates 120 60] [--assignment 2] [--seeds 5] [--start-seed 100]
        [--iterations N] [--strides 1 2] [--turn-strides 2 4]
+       [--steady-periods 1 2]
 
 For each rate, runs the same seeds' episodes (trace off) with ``sim.physics_dt_s = 1 / rate``; the
 control loop stays at 60 Hz (or at the physics rate when that is lower, since control runs on
@@ -17,7 +18,8 @@ whole physics steps). Prints, per rate:
 * CPU time of the episodes, the clock's steps and the physics steps taken (``pybullet.stepSimulation``
   calls, the settling of the world and the robot included: fewer than the clock's with
   ``sim.steady_stride`` 2, which ``--strides`` sets, and ``sim.turn_stride`` 4, which
-  ``--turn-strides`` sets).
+  ``--turn-strides`` sets; ``--steady-periods`` sets ``sim.steady_periods``, the control periods
+  one steady control step spans).
 
 All rates share the seeds, so the columns compare the same worlds.
 """
@@ -33,6 +35,7 @@ import time
 import numpy as np
 import pybullet as pb
 
+from legocli.errors import ConfigError
 from legocli.mission.episode import Episode
 from legocli.mission.outputs import build_summary
 from legocli.mission.runner import load_inputs, make_config
@@ -83,6 +86,7 @@ def run_rate(
     iterations: int | None = None,
     stride: int | None = None,
     turn_stride: int | None = None,
+    steady_periods: int | None = None,
 ) -> dict:
     """Episodes of the seeds at one physics rate (and steady stride); the figures of the module docstring."""
     cfg = make_config(assignment)
@@ -94,6 +98,8 @@ def run_rate(
         sim = dataclasses.replace(sim, steady_stride=stride)
     if turn_stride is not None:
         sim = dataclasses.replace(sim, turn_stride=turn_stride)
+    if steady_periods is not None:
+        sim = dataclasses.replace(sim, steady_periods=steady_periods)
     cfg = cfg.replace(
         sim=sim,
         trace=dataclasses.replace(cfg.trace, enabled=False),
@@ -142,14 +148,28 @@ def main() -> None:
     ap.add_argument(
         "--turn-strides", type=int, nargs="+", default=[None], help="sim.turn_stride (default: the config's)"
     )
+    ap.add_argument(
+        "--steady-periods", type=int, nargs="+", default=[None], help="sim.steady_periods (default: the config's)"
+    )
     args = ap.parse_args()
     seeds = range(args.start_seed, args.start_seed + args.seeds)
     print(f"assignment {args.assignment}, seeds {seeds.start}-{seeds.stop - 1}")
-    runs = [(rate, stride, turn) for rate in args.rates for stride in args.strides for turn in args.turn_strides]
-    for rate, stride, turn in runs:
-        r = run_rate(args.assignment, rate, seeds, args.iterations, stride, turn)
+    runs = [
+        (rate, stride, turn, periods)
+        for rate in args.rates
+        for stride in args.strides
+        for turn in args.turn_strides
+        for periods in args.steady_periods
+    ]
+    for rate, stride, turn, periods in runs:
         at = "" if stride is None else f", steady stride {stride}"
         at += "" if turn is None else f", turn stride {turn}"
+        at += "" if periods is None else f", steady periods {periods}"
+        try:
+            r = run_rate(args.assignment, rate, seeds, args.iterations, stride, turn, periods)
+        except ConfigError as exc:
+            print(f"== physics {rate:g} Hz{at}: skipped, {exc}", flush=True)
+            continue
         print(
             f"== physics {rate:g} Hz{at}: {r['steps']} steps of the clock, {r['physics_steps']} physics steps, "
             f"CPU {r['cpu_s']:.1f} s",

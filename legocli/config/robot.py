@@ -32,9 +32,10 @@ class SimConfig:
         steady_stride: [steps] physics steps integrated as one in the steady part of a motion
             (cruising, turning at a constant rate, standing still) while every brick but a carried
             one sleeps: a divisor of the physics steps per control step; 1 integrates every step.
-        turn_stride: [steps] the same for the steady part of a turn on the spot: a divisor of the
-            physics steps per control step, or a multiple of them, when one control step of the
-            turn spans that many physics steps' worth of control periods with the turn rate held.
+        steady_periods: [periods] control periods one control step spans in the steady part of a
+            motion (the command held over them, as by a slower controller); 1: every period.
+        turn_stride: [steps] physics steps integrated as one in the steady part of a turn on the
+            spot: it divides the physics steps of one control period or of ``steady_periods``.
     """
 
     # 120 Hz physics: a step of this robot costs the same at any dt (~55 us, its contacts and
@@ -52,6 +53,9 @@ class SimConfig:
     # on their own (0.7 mm).
     # See tests/test_resting_bricks.py; 1 integrates every step at 120 Hz, without the sleeper.
     steady_stride: PositiveInt = 2
+    # 2: steady phases are controlled at 30 Hz. Measured on assignment 2 (bench_physics_rate.py
+    # --steady-periods 1 2, seeds 2700-2705): MEASURE.
+    steady_periods: PositiveInt = 2
     # 4: a turn at a constant rate is integrated at 30 Hz, its control steps spanning two periods
     # (the rate held, as by a 30 Hz controller: a turn on the spot is open loop in time anyway).
     # Measured on assignment 2 (bench_physics_rate.py --turn-strides, seeds 2700-2705): stop
@@ -77,13 +81,14 @@ class SimConfig:
                 ("sim.steady_stride", "sim.control_dt_s", "sim.physics_dt_s"),
             )
 
-        n, turn = self.steps_per_control, self.turn_stride
-        if n % turn and turn % n:
+        n, turn, periods = self.steps_per_control, self.turn_stride, self.steady_periods
+        if n % turn and (turn % n or (n * periods) % turn):
             raise FieldError(
                 "sim.turn_stride",
                 turn,
-                f"a divisor or a multiple of the {n} physics steps per control step",
-                ("sim.turn_stride", "sim.control_dt_s", "sim.physics_dt_s"),
+                f"a divisor of the {n} physics steps per control period, or of the {n * periods} of "
+                f"sim.steady_periods = {periods} periods",
+                ("sim.turn_stride", "sim.steady_periods", "sim.control_dt_s", "sim.physics_dt_s"),
             )
 
     @property

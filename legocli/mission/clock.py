@@ -54,11 +54,9 @@ class ControlLoop:
         self.mission_start_step = scene.steps
         self._physics_dt_s = cfg.sim.physics_dt_s
         self.steady_stride = cfg.sim.steady_stride
-        spc, turn = self.steps_per_control, cfg.sim.turn_stride
-        self.turn_periods = max(1, turn // spc)
-        """Control periods one control step of a steady turn spans (``sim.turn_stride`` over the
-        physics steps per control step, at least 1)."""
-        self._turn_strides = (turn if turn > spc else 1, min(turn, spc))  # (several periods, one)
+        self.turn_stride = cfg.sim.turn_stride
+        self.steady_periods = cfg.sim.steady_periods
+        """Control periods one control step of a steady phase may span (``sim.steady_periods``)."""
         self.stride_allowed: Callable[[], bool] = lambda: True
         """The physics' say whether a steady phase may take long steps now (the rig sets it: not
         while the fingers squeeze a brick, whose soft contacts need the short step)."""
@@ -92,36 +90,41 @@ class ControlLoop:
                 f"wall-clock limit of {self.max_wall_time_s:g} s reached after {self.mission_time_s:.2f} s simulated"
             )
 
-    def step(self, v_mps: float, omega_radps: float, steady: bool = False) -> None:
-        """One control step commanding a body twist (acceleration-limited).
+    def periods(self, steady: int) -> int:
+        """The control periods a step with this ``steady`` (see :meth:`step`) will advance: a caller
+        that commands a reference per period (the arm) asks first, to command the right one."""
+        if steady >= self.steady_periods > 1 and self.stride_allowed():
+            return self.steady_periods
+        return 1
 
-        ``steady``: the caller is in a steady phase of a motion (cruising, turning at a constant
-        rate), where the control step may be integrated as one longer physics step.
+    def step(self, v_mps: float, omega_radps: float, steady: int = 0) -> int:
+        """One control step commanding a body twist (acceleration-limited); returns the control
+        periods it advanced.
+
+        ``steady``: for how many control periods from now on the caller's motion stays steady
+        (cruising, a free arm motion, standing still; 0 when it is not, ``True`` counts as 1). A
+        steady step is integrated with longer physics steps (``sim.steady_stride``); with
+        :attr:`steady_periods` steady periods ahead it spans that many, the command held over
+        them, as a slower controller would (``sim.steady_periods``). The pose sensor is still
+        read and blended once per period (its readings taken at the step's end).
 
         Raises:
             MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
         """
-        self.check_budget()
-        self._advance(v_mps, omega_radps, 1, self.steady_stride if steady and self.stride_allowed() else 1)
+        return self._steady_step(v_mps, omega_radps, steady, self.steady_stride)
 
     def turn_step(self, omega_radps: float, steady_ahead: int) -> int:
-        """One control step of a turn on the spot; returns the control periods it advanced.
+        """One control step of a turn on the spot, as :meth:`step` with ``steady=steady_ahead``
+        (0 in the turn's ramps), its steady part integrated at ``sim.turn_stride``: a turn on the
+        spot is open loop in time, and the wheels roll the same at longer steps."""
+        return self._steady_step(0.0, omega_radps, steady_ahead, self.turn_stride)
 
-        ``steady_ahead``: control periods from now on for which the turn stays at its constant
-        rate (0 in its ramps). A steady turn takes long physics steps (``sim.turn_stride``) and,
-        with :attr:`turn_periods` of them left, spans that many periods with the rate held, as a
-        slower controller would: the turn is open loop in time, nothing to correct meanwhile. The
-        pose sensor is still read and blended once per period (at the step's end).
-
-        Raises:
-            MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
-        """
+    def _steady_step(self, v_mps: float, omega_radps: float, steady: int, steady_stride: int) -> int:
         self.check_budget()
-        periods, stride = 1, 1
-        if steady_ahead and self.stride_allowed():
-            periods = self.turn_periods if steady_ahead >= self.turn_periods else 1
-            stride = self._turn_strides[0] if periods > 1 else self._turn_strides[1]
-        self._advance(0.0, omega_radps, periods, stride)
+        periods, stride = self.periods(steady), 1
+        if steady and self.stride_allowed():
+            stride = min(steady_stride, self.steps_per_control * periods)
+        self._advance(v_mps, omega_radps, periods, stride)
         return periods
 
     def _advance(self, v_mps: float, omega_radps: float, periods: int, stride: int) -> None:

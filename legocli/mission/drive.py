@@ -60,7 +60,7 @@ class BaseDriver:
         k = 0
         while k < n:
             self._check()
-            k += self.loop.turn_step(turn.omega_radps, last - k if first <= k < last else 0)
+            k += self.loop.turn_step(turn.omega_radps, _steady_ahead(k, first, last))
         self.loop.stop()
 
     def turn_to(self, yaw_rad: float, turn_rate_radps: float) -> None:
@@ -74,7 +74,8 @@ class BaseDriver:
         n = round(drive.duration_s / self.loop.control_dt_s)
         dt = self.loop.control_dt_s
         first, last = _steady_window(n, drive.peak_speed_mps / self.base.max_accel_mps2, dt, True)
-        for k in range(n):
+        k = 0
+        while k < n:
             self._check()
             x_ref, y_ref, yaw_ref, v_ref = drive.reference((k + 1) * dt)
             est = self.loop.pose
@@ -91,7 +92,7 @@ class BaseDriver:
                 self.base.lyapunov_ktheta,
             )
             v, w = saturate_twist(v, w, self.base.max_speed_mps, self.base.max_turn_rate_radps)
-            self.loop.step(v, w, steady=first <= k < last)
+            k += self.loop.step(v, w, steady=_steady_ahead(k, first, last))
         return drive.distance_m
 
     def arrive(self, x_m: float, y_m: float, yaw_rad: float) -> int:
@@ -133,3 +134,8 @@ def _steady_window(n: int, ramp_s: float, dt_s: float, ramps_down: bool) -> tupl
     """
     ramp = math.ceil(ramp_s / dt_s)
     return ramp, n - ramp if ramps_down else n
+
+
+def _steady_ahead(k: int, first: int, last: int) -> int:
+    """Control steps from step ``k`` on that lie in the steady window ``[first, last)`` (0 outside it)."""
+    return last - k if first <= k < last else 0
