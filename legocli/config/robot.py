@@ -33,7 +33,7 @@ class SimConfig:
             (cruising, turning at a constant rate, standing still) while every brick but a carried
             one sleeps: a divisor of the physics steps per control step; 1 integrates every step.
         steady_periods: [periods] control periods one control step spans in the steady part of a
-            motion (the command held over them, as by a slower controller); 1: every period.
+            drive or a turn (the command held over them, as by a slower controller); 1: every period.
         turn_stride: [steps] physics steps integrated as one in the steady part of a turn on the
             spot: it divides the physics steps of one control period or of ``steady_periods``.
     """
@@ -53,14 +53,15 @@ class SimConfig:
     # on their own (0.7 mm).
     # See tests/test_resting_bricks.py; 1 integrates every step at 120 Hz, without the sleeper.
     steady_stride: PositiveInt = 2
-    # 2: steady phases are controlled at 30 Hz. Measured on assignment 2 (bench_physics_rate.py
-    # --steady-periods 1 2, seeds 2700-2705): MEASURE.
+    # 2: cruising and steady turns are controlled at 30 Hz. Measured on assignment 2
+    # (bench_physics_rate.py --steady-periods 1 2 --turn-strides 2 4, seeds 2700-2705): with turns
+    # at 30 Hz physics, stop errors median 21.8 mm and max 39.7 mm against 21.3 and 39.7 at 60 Hz,
+    # for 12 % less CPU. Free arm motions stay at 60 Hz: at 30 Hz their grasps landed up to 11 mm
+    # off the brick's centre, against 3 mm.
     steady_periods: PositiveInt = 2
-    # 4: a turn at a constant rate is integrated at 30 Hz, its control steps spanning two periods
-    # (the rate held, as by a 30 Hz controller: a turn on the spot is open loop in time anyway).
-    # Measured on assignment 2 (bench_physics_rate.py --turn-strides, seeds 2700-2705): stop
-    # errors as at 60 Hz (median 21 mm, max 39 mm) for 12 % less CPU. Not for driving: at 30 Hz
-    # physics the wheels' contacts doubled the worst stop error (69 mm), and 15 Hz turns lost bricks.
+    # 4: a turn at a constant rate is integrated at 30 Hz, one physics step per 30 Hz control step
+    # (a turn on the spot is open loop in time). Not for driving: at 30 Hz physics the wheels'
+    # contacts made the worst stop error 69 mm (39 mm at 60 Hz); turns at 15 Hz lost bricks.
     turn_stride: PositiveInt = 4
 
     def __post_init__(self) -> None:

@@ -54,14 +54,10 @@ class ArmDriver:
         # The whole reference at once (the same elementwise operations as one time at a time).
         times = np.minimum(np.arange(1, n + 1) * dt, duration)
         q_refs, qd_refs = seg.position(times), seg.velocity(times).tolist()
-        k = 0
-        while k < n:
-            steady = n - k if free else 0
-            # A step spanning several control periods commands the reference of its last one.
-            k += self.loop.periods(steady)
-            q_ref = q_refs[k - 1]
-            self.robot.command_arm(q_ref, self.opening_m, qd_refs[k - 1])
-            self.loop.step(0.0, 0.0, steady=steady)
+        for k in range(n):
+            q_ref = q_refs[k]
+            self.robot.command_arm(q_ref, self.opening_m, qd_refs[k])
+            self.loop.step(0.0, 0.0, steady=free)
             err = float(np.abs(self.robot.arm_angles() - q_ref).max())
             self.max_tracking_error_rad = max(self.max_tracking_error_rad, err)
         self.q = q_goal

@@ -105,8 +105,9 @@ class ControlLoop:
         (cruising, a free arm motion, standing still; 0 when it is not, ``True`` counts as 1). A
         steady step is integrated with longer physics steps (``sim.steady_stride``); with
         :attr:`steady_periods` steady periods ahead it spans that many, the command held over
-        them, as a slower controller would (``sim.steady_periods``). The pose sensor is still
-        read and blended once per period (its readings taken at the step's end).
+        them, as a slower controller would (``sim.steady_periods``: the drive asks for it while
+        cruising, the arm never, as its grasps need every period). The pose sensor is still read
+        and blended once per period (its readings taken at the step's end).
 
         Raises:
             MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
