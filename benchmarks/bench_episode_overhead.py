@@ -39,18 +39,17 @@ def bare_stepping(cfg: Config, world, map_spec, steps: int, commands=None) -> fl
         robot = scene.add_robot(*map_spec.start_xy, cfg.base.start_yaw_rad)
         robot.reset_arm(CARRY_Q_RAD, cfg.arm.start_gripper_opening_m)
         scene.step(round(cfg.mission.start_settle_time_s / cfg.sim.physics_dt_s))
-        n = cfg.sim.steps_per_control
         b = cfg.base
         t = time.perf_counter()
         if commands is None:
             scene.step(steps)
         else:
-            for braked, (v, w) in commands:
+            for braked, (v, w), steps in commands:
                 if braked:
                     robot.brake()
                 else:
                     robot.set_wheel_speeds(*wheel_speeds(v, w, b.wheel_radius_m, b.wheel_separation_m))
-                scene.step(n)
+                scene.step(steps)
         return time.perf_counter() - t
 
 
@@ -59,7 +58,14 @@ class CommandLog:
 
     def __call__(self, rig) -> None:
         self.commands = []
-        rig.loop.on_step.append(lambda loop: self.commands.append((loop._braked, loop.twist)))
+        last = [rig.loop.scene.steps]
+
+        def record(loop) -> None:
+            # A steady control step may span several control periods: keep how many physics steps it took.
+            steps, last[0] = loop.scene.steps - last[0], loop.scene.steps
+            self.commands.append((loop._braked, loop.twist, steps))
+
+        rig.loop.on_step.append(record)
 
 
 def main() -> None:
