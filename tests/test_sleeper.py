@@ -54,8 +54,10 @@ def test_resting_bricks_fall_asleep_and_only_then_does_the_scene_take_long_steps
 
 def test_no_sleeper_at_stride_1_so_that_every_step_is_what_it_was():
     cfg = Config()
-    with Scene(cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=1)), []) as scene:
+    with Scene(cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=1, turn_stride=1)), []) as scene:
         assert scene.sleeper is None
+    with Scene(cfg.replace(sim=dataclasses.replace(cfg.sim, steady_stride=1)), []) as scene:
+        assert scene.sleeper is not None  # turns still take long steps
 
 
 def test_the_robot_driving_into_a_sleeping_brick_wakes_and_pushes_it():
