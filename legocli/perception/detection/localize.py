@@ -296,8 +296,15 @@ def detect_bricks(
     # brick (the arm reaching into the view) is not a brick.
     candidate = (bright | raised) & ~(height > MAX_BRICK_HEIGHT_M)
 
+    # A blob kept whole after the one-brick test is measured with the samples made for that test
+    # (the same object: the template fits it memoizes are then reused by its classification).
+    made: dict[int, tuple[Blob, BrickSamples | None]] = {}
+
     def samples_of(blob: Blob) -> BrickSamples | None:
-        return _samples(blob, floor, points, height, depth, camera_model, T_world_camera, vision_cfg, floor_z)
+        if id(blob) not in made:
+            samples = _samples(blob, floor, points, height, depth, camera_model, T_world_camera, vision_cfg, floor_z)
+            made[id(blob)] = (blob, samples)  # the blob is kept too, so its id is not reused
+        return made[id(blob)][1]
 
     def is_one_brick(blob: Blob) -> bool:
         samples = samples_of(blob)

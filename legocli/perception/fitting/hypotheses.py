@@ -76,6 +76,13 @@ def scored_placements(
         height_m: measured top height above the floor, metres.
         samples: the detection's points and floor rays.
     """
+    key = ("scored_placements", template, tuple(boxes), height_m)
+    return list(samples.memoized(key, lambda: tuple(_scored_placements(template, boxes, height_m, samples))))
+
+
+def _scored_placements(
+    template: Template, boxes: list[Footprint], height_m: float, samples: BrickSamples
+) -> list[tuple[float, Placement]]:
     initial = [
         (shape_chi2(template, size_u, size_v, height_m), placement, size_u, size_v)
         for box in boxes
@@ -100,6 +107,10 @@ def scored_placements(
     return out
 
 
+def _candidate_boxes(samples: BrickSamples) -> list[Footprint]:
+    return samples.memoized("candidate_boxes", lambda: candidate_boxes(samples.xy_m, samples.spacing_m))
+
+
 def best_per_class(footprint: Footprint, height_m: float, samples: BrickSamples) -> list[tuple[float, Placement]]:
     """The best placement of every class over its resting orientations, with its misfit.
 
@@ -113,7 +124,7 @@ def best_per_class(footprint: Footprint, height_m: float, samples: BrickSamples)
         One ``(chi2, placement)`` per class, in class order.
     """
     best: list[tuple[float, Placement] | None] = [None] * NUM_CLASSES
-    boxes = candidate_boxes(samples.xy_m, samples.spacing_m)
+    boxes = _candidate_boxes(samples)
     for template in all_templates():
         for chi2, placement in scored_placements(
             template, [footprint] if template.rectangular else boxes, height_m, samples
@@ -126,7 +137,7 @@ def best_per_class(footprint: Footprint, height_m: float, samples: BrickSamples)
 
 def fits_a_free_form_template(samples: BrickSamples) -> bool:
     """Whether the samples fit one brick whose silhouette is not a rectangle (lying, tipped over)."""
-    boxes = candidate_boxes(samples.xy_m, samples.spacing_m)
+    boxes = _candidate_boxes(samples)
     height_m = float(np.percentile(samples.height_m, TOP_PERCENTILE))
     for template in all_templates():
         if template.rectangular:

@@ -73,6 +73,23 @@ class BrickSamples:
         both = np.concatenate([self.xy_m, self.missed_xy_m])
         return np.ascontiguousarray(both[:, 0]), np.ascontiguousarray(both[:, 1])
 
+    @cached_property
+    def _memo(self) -> dict:
+        return {}
+
+    def memoized(self, key, compute):
+        """``compute()``, computed once per ``key`` for these samples, then remembered.
+
+        The template fits of one detection are pure functions of its samples, and some are asked for
+        twice: the detector's one-brick test and the classifier fit the same templates on the same
+        boxes, the view comparison starts several searches from one placement. ``key`` must name
+        everything else the result depends on (templates by identity, placements and boxes by value).
+        """
+        memo = self._memo
+        if key not in memo:
+            memo[key] = compute()
+        return memo[key]
+
 
 @dataclass(frozen=True)
 class Placement:

@@ -77,6 +77,10 @@ def fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
         The refined placement, or ``placement`` unchanged when fewer than two sides have samples
         on both sides of them.
     """
+    return samples.memoized(("fit_placement", placement), lambda: _fit_placement(placement, samples))
+
+
+def _fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
     for _ in range(MAX_SEARCHES):
         refined = _fit_once(placement, samples)
         moved_m = math.dist(refined.centre_xy_m, placement.centre_xy_m)

@@ -109,6 +109,10 @@ def view_misfit(placement: Placement, samples: BrickSamples) -> float:
     Returns:
         A chi-square-like number, weighted like :func:`legocli.perception.fitting.match.surface_chi2`.
     """
+    return samples.memoized(("view_misfit", placement), lambda: _view_misfit(placement, samples))
+
+
+def _view_misfit(placement: Placement, samples: BrickSamples) -> float:
     residual = np.abs(cast_heights(placement, samples) - samples.ray_height_m) / SURFACE_SIGMA_M
     return float(huber(residual).sum()) * samples.spacing_m**2 / CORRELATION_AREA_M2
 
