@@ -71,7 +71,9 @@ class Eyes:
 
         For comparisons of two views from one parked pose (the drop check); ``perturb`` as in :meth:`look`.
         """
-        rgb, depth = render(scene.client, scene.robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
+        rgb, depth = render(
+            scene.client, scene.robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper, ground=scene.ground
+        )
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         return depth, se3_from_se2(*est_pose) @ self.T_base_upper
@@ -86,7 +88,7 @@ class Eyes:
             ``(depth_m, [(x, y) world metres of each detection])``.
         """
         low = self.cfg.cameras.lower
-        rgb, depth = render(scene.client, scene.robot.T_world_link("lower_camera_link"), low)
+        rgb, depth = render(scene.client, scene.robot.T_world_link("lower_camera_link"), low, ground=scene.ground)
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         T_world_lower_est = se3_from_se2(*est_pose) @ self.T_base_lower
@@ -103,10 +105,14 @@ class Eyes:
                 image it does not read, the result holds None, and the run costs a tenth less).
         """
         robot = scene.robot
-        upper_rgb, upper_depth = render(scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper)
+        upper_rgb, upper_depth = render(
+            scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper, ground=scene.ground
+        )
         low = self.cfg.cameras.lower
         if lower:
-            lower_rgb, lower_depth = render(scene.client, robot.T_world_link("lower_camera_link"), low)
+            lower_rgb, lower_depth = render(
+                scene.client, robot.T_world_link("lower_camera_link"), low, ground=scene.ground
+            )
         else:
             lower_rgb = np.zeros((low.height_px, low.width_px, 3), np.uint8)
             lower_depth = np.full((low.height_px, low.width_px), np.float32(low.far_m))
