@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from functools import cache
 
 import numpy as np
 
@@ -36,6 +37,9 @@ CORNER_PITCHES = 2.0
 """Span ends this close (in pixel spacings) to a box corner are skipped: they see the neighbouring side."""
 NEAR_PITCHES = 4.0
 """Points farther inside the box than this (in pixel spacings) do not bear on a side."""
+COARSE = np.arange(-SEARCH_RAD, SEARCH_RAD + COARSE_STEP_RAD / 2, COARSE_STEP_RAD)
+"""The coarse rotation grid, radians."""
+COARSE.setflags(write=False)
 
 
 def _side_mask(local: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float) -> np.ndarray:
@@ -91,14 +95,29 @@ def _fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
     return placement
 
 
-def _bounds(sides, deltas: np.ndarray) -> dict:
+@cache
+def _rotations(first: int, last: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rotations searched between two of :data:`COARSE`'s (the fine grid over them and a coarse
+    step around), and their cosines and sines as columns; ``(-1, -1)`` is the coarse grid itself.
+    The same few grids recur in every fit, so they are made once."""
+    if first < 0:
+        deltas = COARSE
+    else:
+        deltas = np.arange(COARSE[first] - COARSE_STEP_RAD, COARSE[last] + COARSE_STEP_RAD * 1.001, SEARCH_STEP_RAD)
+    cos_d, sin_d = np.cos(deltas)[:, None], np.sin(deltas)[:, None]
+    for a in (deltas, cos_d, sin_d):
+        a.setflags(write=False)
+    return deltas, cos_d, sin_d
+
+
+def _bounds(groups: dict, cos_d: np.ndarray, sin_d: np.ndarray) -> dict:
     """Per side, the outermost inside and innermost outside coordinate at each rotation.
 
-    ``sides`` maps a side to its points, the inside ones first, and how many are inside.
+    ``groups`` are the sides' points per axis (:func:`_by_axis`); ``cos_d`` and ``sin_d`` are
+    columns of the rotations' cosines and sines.
     """
-    cos_d, sin_d = np.cos(deltas)[:, None], np.sin(deltas)[:, None]
     out = {}
-    for axis, group in _by_axis(sides).items():
+    for axis, group in groups.items():
         keys, x, y, starts = group
         # One product for all of an axis's sides, then each stretch's extreme (reduceat): the same
         # rounded operations as per side. A - side's outward coordinate is minus this one, so its
@@ -160,6 +179,15 @@ def _choose(worst: np.ndarray) -> tuple[int, int, int]:
     return k, k, k
 
 
+def _bounding_xy(template, samples: BrickSamples) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y of the brick's points, then of the floor rays' that bound the template from outside."""
+    x_m, y_m = samples.hit_and_missed_xy_m
+    if not template.walls_reach_floor:
+        keep = np.concatenate([np.ones(samples.xy_m.shape[0], dtype=bool), samples.missed_at_top])
+        x_m, y_m = x_m[keep], y_m[keep]
+    return x_m, y_m
+
+
 def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
     """One search of :func:`fit_placement` within :data:`SEARCH_RAD` of the placement's yaw.
 
@@ -169,11 +197,8 @@ def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
     template = placement.template
     half = np.array([template.size_long_m, template.size_short_m]) / 2
     # The brick's points, then the floor rays' that bound it from outside, in the template frame.
-    x_m, y_m = samples.hit_and_missed_xy_m
     n_inside = samples.xy_m.shape[0]
-    if not template.walls_reach_floor:
-        keep = np.concatenate([np.ones(n_inside, dtype=bool), samples.missed_at_top])
-        x_m, y_m = x_m[keep], y_m[keep]
+    x_m, y_m = samples.memoized(("bounding_xy", template.walls_reach_floor), lambda: _bounding_xy(template, samples))
     local = placement.to_local_xy(x_m, y_m)
     inside = local[:n_inside]
     sides = {}
@@ -184,10 +209,10 @@ def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
             sides[(axis, sign)] = (local[near], n_in)
     if len(sides) < 2:
         return placement
-    coarse = np.arange(-SEARCH_RAD, SEARCH_RAD + COARSE_STEP_RAD / 2, COARSE_STEP_RAD)
-    _, first, last = _choose(_worst_slack(_bounds(sides, coarse), half))
-    deltas = np.arange(coarse[first] - COARSE_STEP_RAD, coarse[last] + COARSE_STEP_RAD * 1.001, SEARCH_STEP_RAD)
-    bounds = _bounds(sides, deltas)
+    groups = _by_axis(sides)
+    _, first, last = _choose(_worst_slack(_bounds(groups, *_rotations(-1, -1)[1:]), half))
+    deltas, cos_d, sin_d = _rotations(first, last)
+    bounds = _bounds(groups, cos_d, sin_d)
     k, _, _ = _choose(_worst_slack(bounds, half))
     centre = np.zeros(2)
     for axis in (0, 1):
