@@ -17,6 +17,7 @@ Reference: Hartley and Zisserman, *Multiple View Geometry*, ch. 6 (finite camera
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -141,8 +142,8 @@ class CameraModel:
         depth = np.asarray(depth_m)
         if depth.shape != (self.height_px, self.width_px):
             raise ValueError(f"depth image shape {depth.shape} != ({self.height_px}, {self.width_px})")
-        u, v = self.pixel_grid()
-        return self.backproject_pixels(u, v, depth, T_world_camera)
+        p_camera = _grid_rays(self) * np.asarray(depth, dtype=np.float64)[..., None]
+        return p_camera @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
 
     def project(self, points_world: np.ndarray, T_world_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Image coordinates of world points.
@@ -173,3 +174,12 @@ class CameraModel:
     def ground_spacing_m(self, depth_m: float) -> float:
         """Size of one pixel on a fronto-parallel surface at this depth, metres."""
         return depth_m / self.fx_px
+
+
+@cache
+def _grid_rays(model: CameraModel) -> np.ndarray:
+    """(H, W, 3) :meth:`CameraModel.pixel_to_ray` of every pixel centre, made once per camera model
+    (every look back-projects whole images of the same two cameras)."""
+    rays = model.pixel_to_ray(*model.pixel_grid())
+    rays.setflags(write=False)
+    return rays
