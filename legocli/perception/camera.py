@@ -78,6 +78,13 @@ class CameraModel:
         v = np.arange(self.height_px, dtype=np.float64) + 0.5
         return np.meshgrid(u, v)
 
+    def pixel_rays(self) -> np.ndarray:
+        """:meth:`pixel_to_ray` of every pixel centre (:meth:`pixel_grid`), (H, W, 3), read-only.
+
+        Made once per camera model: every look back-projects whole images of the same cameras.
+        """
+        return _grid_rays(self)
+
     def pixel_to_ray(self, u_px, v_px) -> np.ndarray:
         """Viewing rays of image points in the optical frame.
 
@@ -142,7 +149,7 @@ class CameraModel:
         depth = np.asarray(depth_m)
         if depth.shape != (self.height_px, self.width_px):
             raise ValueError(f"depth image shape {depth.shape} != ({self.height_px}, {self.width_px})")
-        p_camera = _grid_rays(self) * np.asarray(depth, dtype=np.float64)[..., None]
+        p_camera = self.pixel_rays() * np.asarray(depth, dtype=np.float64)[..., None]
         return p_camera @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
 
     def project(self, points_world: np.ndarray, T_world_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -178,8 +185,7 @@ class CameraModel:
 
 @cache
 def _grid_rays(model: CameraModel) -> np.ndarray:
-    """(H, W, 3) :meth:`CameraModel.pixel_to_ray` of every pixel centre, made once per camera model
-    (every look back-projects whole images of the same two cameras)."""
+    """(H, W, 3) :meth:`CameraModel.pixel_to_ray` of every pixel centre, made once per camera model."""
     rays = model.pixel_to_ray(*model.pixel_grid())
     rays.setflags(write=False)
     return rays
