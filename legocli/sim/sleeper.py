@@ -64,7 +64,7 @@ class BrickSleeper:
         self._anchor: dict[int, tuple] = {}  # body -> pose it has rested at
         self._rest_s: dict[int, float] = {}
         self._asleep: dict[int, tuple] = {}  # body -> the pose it sleeps at
-        self._dozing: dict[int, tuple] = {}  # body -> its pose when last sent to sleep
+        self._dozing: dict[int, tuple] = {}  # body -> (its pose when last looked at, just sent to sleep)
         self._skipped_steps = 0  # short steps not looked at (see skip)
         self._long_steps = False  # every brick but the carried one slept at the last update
         self.held: Callable[[], int | None] | None = None
@@ -119,8 +119,13 @@ class BrickSleeper:
         for body in [b for b in self.bodies if b not in asleep and b not in woken]:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             dozing = self._dozing.pop(body, None)
-            if dozing is not None and pose == dozing:
+            if dozing is not None and pose == dozing[0]:
                 asleep[body] = pose  # not integrated since the last update: asleep
+                continue
+            if dozing is not None and dozing[1] and _near(pose, self._anchor[body]):
+                # Integrated once more after it was sent to sleep (see _sleep): sending it again would
+                # have it integrated once more again, so watch whether it keeps still from here.
+                self._dozing[body] = (pose, False)
                 continue
             anchor = self._anchor.get(body)
             if anchor is None or not _near(pose, anchor):
@@ -167,12 +172,14 @@ class BrickSleeper:
     def _sleep(self, body: int, pose) -> None:
         # Bullet integrates a body once more in the step after it is sent to sleep, and wakes it if
         # its velocities then say it moves (above 0.05 m^2/s^2 in all, which the jitter of a brick
-        # at rest can reach): so it is asleep only once its pose has stopped changing, and is sent
-        # again (from rest) until it has.
+        # at rest can reach): so it is asleep only once its pose has stopped changing. The first
+        # look after sending it allows for that one integration (sending it again then would only
+        # cause another: a brick sent at every control step stayed awake for 9 s, measured); it is
+        # sent again (from rest) if it moved after that too.
         c = self.client
         pb.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=c)
         pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=c)
-        self._dozing[body] = pose
+        self._dozing[body] = (pose, True)
         self.sleeps += 1
 
     def _touches_robot(self, body: int) -> bool:
