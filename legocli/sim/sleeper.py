@@ -174,8 +174,8 @@ class BrickSleeper:
         # its velocities then say it moves (above 0.05 m^2/s^2 in all, which the jitter of a brick
         # at rest can reach): so it is asleep only once its pose has stopped changing. The first
         # look after sending it allows for that one integration (sending it again then would only
-        # cause another: a brick sent at every control step stayed awake for 9 s, measured); it is
-        # sent again (from rest) if it moved after that too.
+        # cause another, its velocities zeroed by hand each time); it is sent again (from rest) if it
+        # moved after that too.
         c = self.client
         pb.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=c)
         pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=c)
