@@ -1,5 +1,6 @@
 """The recorder in a child process writes the very bytes the in-process recorder writes."""
 
+import os
 import types
 
 import numpy as np
@@ -7,7 +8,14 @@ import pytest
 from trace_synth import world_and_map, write_synthetic_trace
 
 from legocli.config import Config
-from legocli.trace.process import RecorderProcess, can_start_child, open_recorder, write_in_process
+from legocli.trace.process import (
+    RecorderProcess,
+    can_start_child,
+    child_pays,
+    open_recorder,
+    usable_cores,
+    write_in_process,
+)
 from legocli.trace.recorder import Recorder
 from legocli.trace.state import KinematicState
 
@@ -73,6 +81,7 @@ def test_open_recorder_picks_the_child_unless_told_to_write_in_process(tmp_path,
     spec, text, world = world_and_map()
     params = dict(seed=0, command="x", map_spec=spec, map_path="m", map_text=text, world=world)
     monkeypatch.setattr("legocli.trace.process._in_process", False)  # whatever ran before in this process
+    monkeypatch.setattr("legocli.trace.process.usable_cores", lambda: 2)  # whatever this test runs on
     assert can_start_child()
     rec = open_recorder(tmp_path / "a.mcap", Config(), capture=_FakeCapture(), **params)
     assert isinstance(rec, RecorderProcess)
@@ -82,3 +91,18 @@ def test_open_recorder_picks_the_child_unless_told_to_write_in_process(tmp_path,
     rec = open_recorder(tmp_path / "b.mcap", Config(), capture=_FakeCapture(), **params)
     assert isinstance(rec, Recorder)
     rec.close()
+
+
+def test_on_a_single_core_the_recorder_runs_in_process(tmp_path, monkeypatch):
+    spec, text, world = world_and_map()
+    params = dict(seed=0, command="x", map_spec=spec, map_path="m", map_text=text, world=world)
+    monkeypatch.setattr("legocli.trace.process._in_process", False)
+    monkeypatch.setattr("legocli.trace.process.usable_cores", lambda: 1)
+    assert can_start_child() and not child_pays()
+    rec = open_recorder(tmp_path / "a.mcap", Config(), capture=_FakeCapture(), **params)
+    assert isinstance(rec, Recorder)
+    rec.close()
+
+
+def test_usable_cores_is_the_affinity():
+    assert 1 <= usable_cores() <= (os.cpu_count() or 1)

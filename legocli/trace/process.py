@@ -16,13 +16,16 @@ written in the episode's process (``tests/test_trace_process.py``).
 A run that is killed leaves the child to find its pipe closed: it closes the partial file, which
 the runner never renames to ``trace.mcap``. An error in the child is reported when the episode
 finishes the trace. Where no child may be started (a daemonic process) or none is wanted (the
-workers of a sweep, where every core already runs an episode; see :func:`write_in_process`),
-:func:`open_recorder` returns an in-process :class:`Recorder` instead.
+workers of a sweep, where every core already runs an episode, see :func:`write_in_process`; a
+process allowed a single core, where the child could only take turns with the episode and would add
+its interpreter's start, about 0.25 s of CPU, and the pickling both ways), :func:`open_recorder`
+returns an in-process :class:`Recorder` instead.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import pickle
 import traceback
 from pathlib import Path
@@ -64,10 +67,24 @@ def write_in_process() -> None:
     _in_process = True
 
 
+def usable_cores() -> int:
+    """How many cores this process may run on (its CPU affinity; the machine's count where the
+    system does not say)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not Linux
+        return os.cpu_count() or 1
+
+
 def can_start_child() -> bool:
     """Whether this process may start a trace writer process: not when daemonic (it may not have
     children), nor after :func:`write_in_process`."""
     return not (_in_process or multiprocessing.current_process().daemon)
+
+
+def child_pays() -> bool:
+    """Whether a writer process would run beside the episode: a second core is there to run it."""
+    return usable_cores() >= 2
 
 
 class _ChildCapture:
@@ -229,13 +246,14 @@ class RecorderProcess:
 
 
 def open_recorder(path: str | Path, cfg: Config, *, capture, tap=None, **params):
-    """A :class:`RecorderProcess` when a child may be started, else an in-process :class:`Recorder`.
+    """A :class:`RecorderProcess` when a child may be started and has a core of its own (see
+    :func:`can_start_child`, :func:`child_pays`), else an in-process :class:`Recorder`.
 
     With a ``tap`` (the live server's ``publish``), the recorder runs in this process and writes
     every sample as it is taken: the tap must see the messages here, and when they happen.
     """
     if tap is not None:
         return Recorder(path, cfg, capture=capture, tap=tap, batch=1, **params)
-    if can_start_child():
+    if can_start_child() and child_pays():
         return RecorderProcess(path, cfg, capture=capture, **params)
     return Recorder(path, cfg, capture=capture, **params)
