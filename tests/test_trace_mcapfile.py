@@ -8,7 +8,7 @@ from mcap.reader import NonSeekingReader, SeekingReader
 from legocli.trace.mcapfile import LeanMcapWriter
 
 
-def _write(chunk_size=512, messages=300, late_channel=True):
+def _write(chunk_size=512, messages=300, late_channel=True, batch=0):
     out = io.BytesIO()
     w = LeanMcapWriter(out, chunk_size_bytes=chunk_size)
     w.start(library="test")
@@ -18,10 +18,17 @@ def _write(chunk_size=512, messages=300, late_channel=True):
     a = w.register_channel("/a", "json", s)
     b = w.register_channel("/b", "json", s)
     sent = []
+    pending = []
     for k in range(messages):
         channel = a if k % 3 else b
         data = b'{"k":%d}' % k
-        w.add_message(channel, log_time=1000 * k, data=data, publish_time=1000 * k)
+        if batch:  # add_messages, a batch at a time
+            pending.append((channel, 1000 * k, data))
+            if len(pending) == batch or k == messages - 1:
+                w.add_messages(*zip(*pending, strict=True))
+                pending = []
+        else:
+            w.add_message(channel, log_time=1000 * k, data=data, publish_time=1000 * k)
         sent.append((channel, 1000 * k, data))
         if late_channel and k == messages // 2:
             c = w.register_channel("/late", "json", s)
@@ -55,6 +62,23 @@ def test_summary_indexes_attachments_and_metadata():
     assert window == sorted(window) and window[0] == 100_000 and window[-1] < 110_000
 
 
+@pytest.mark.parametrize("batch", [1, 7, 50, 1000])
+@pytest.mark.parametrize("chunk_size", [1, 100, 512, 1 << 20])
+def test_messages_added_in_batches_give_the_bytes_of_one_by_one(batch, chunk_size):
+    one_by_one = _write(chunk_size=chunk_size, late_channel=False)[0]
+    assert _write(chunk_size=chunk_size, late_channel=False, batch=batch)[0] == one_by_one
+
+
+def test_a_batch_on_an_unknown_channel_or_of_mismatched_lengths_is_refused():
+    w = LeanMcapWriter(io.BytesIO())
+    w.start()
+    c = w.register_channel("/x", "json", w.register_schema("s", "jsonschema", b"{}"))
+    with pytest.raises(ValueError, match="unknown channel"):
+        w.add_messages([c, c + 1], [0, 0], [b"{}", b"{}"])
+    with pytest.raises(ValueError, match="one channel id"):
+        w.add_messages([c], [0, 1], [b"{}", b"{}"])
+
+
 def test_same_calls_same_bytes_and_an_empty_file_is_valid():
     assert _write()[0] == _write()[0]
     out = io.BytesIO()
@@ -75,7 +99,9 @@ def test_message_indexes_are_the_bytes_the_mcap_package_writes():
     entries = [(0, 0), (1_000_000_123, 4096), (2**40, 2**33)]
     builder = RecordBuilder()
     MessageIndex(channel_id=7, records=entries).write(builder)
-    assert _message_index(7, entries) == builder.end()
+    expected = builder.end()
+    assert _message_index(7, entries) == expected
+    assert _message_index(7, [v for pair in entries for v in pair]) == expected  # as the writer keeps them
 
 
 def test_a_message_on_an_unknown_channel_is_refused():

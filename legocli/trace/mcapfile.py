@@ -20,7 +20,10 @@ from __future__ import annotations
 
 import struct
 import zlib
-from collections import defaultdict
+from bisect import bisect_left
+from collections import Counter, defaultdict
+from collections.abc import Sequence
+from itertools import accumulate, chain
 from typing import BinaryIO
 
 import numpy as np
@@ -32,8 +35,9 @@ _OPCODE_MESSAGE = 0x05
 _OPCODE_MESSAGE_INDEX = 0x07
 
 
-def _message_index(channel_id: int, entries: list[tuple[int, int]]) -> bytes:
-    """A MessageIndex record: channel id, then the (log time, offset in chunk) pairs as one array.
+def _message_index(channel_id: int, entries: list[int]) -> bytes:
+    """A MessageIndex record: channel id, then the (log time, offset in chunk) pairs as one array
+    (``entries`` holds them flat: time, offset, time, offset, ...).
 
     Packed in one go (the ``mcap`` package's record packs each pair on its own: a few tens of ms
     per trace); the same bytes, see ``tests/test_trace_mcapfile.py``.
@@ -61,8 +65,9 @@ class LeanMcapWriter:
         self._compressor = zstandard.ZstdCompressor(level=zstd_level)
         self._schemas: dict[int, object] = {}
         self._channels: dict[int, object] = {}
-        self._chunk = bytearray()
-        self._chunk_index: dict[int, list[tuple[int, int]]] = {}
+        self._chunk: list[bytes] = []  # the open chunk's records, joined once when it is written
+        self._chunk_bytes = 0  # their length
+        self._chunk_index: dict[int, list[int]] = {}  # channel -> log time, offset, log time, offset, ...
         self._chunk_start_ns = 0
         self._chunk_end_ns = 0
         self._chunk_messages = 0
@@ -105,7 +110,7 @@ class LeanMcapWriter:
         schema_id = len(self._schemas) + 1
         schema = Schema(id=schema_id, name=name, encoding=encoding, data=bytes(data))
         self._schemas[schema_id] = schema
-        self._chunk += self._record_bytes(schema)
+        self._append(self._record_bytes(schema))
         return schema_id
 
     def register_channel(self, topic: str, message_encoding: str, schema_id: int) -> int:
@@ -117,7 +122,7 @@ class LeanMcapWriter:
             id=channel_id, schema_id=schema_id, topic=topic, message_encoding=message_encoding, metadata={}
         )
         self._channels[channel_id] = channel
-        self._chunk += self._record_bytes(channel)
+        self._append(self._record_bytes(channel))
         return channel_id
 
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
@@ -151,19 +156,25 @@ class LeanMcapWriter:
         self._metadata_indexes.append(MetadataIndex(offset=offset, length=len(record), name=name))
 
     # --- the hot path ----------------------------------------------------------------------------
+    def _append(self, record: bytes) -> None:
+        self._chunk.append(record)
+        self._chunk_bytes += len(record)
+
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
         """Append a message to the open chunk (written when the chunk is full)."""
-        chunk = self._chunk
         entries = self._chunk_index.get(channel_id)
         if entries is None:
             if channel_id not in self._channels:
                 raise ValueError(f"unknown channel id {channel_id}")
             entries = self._chunk_index[channel_id] = []
-        entries.append((log_time, len(chunk)))
-        chunk += _MESSAGE_HEADER.pack(
-            _OPCODE_MESSAGE, _MESSAGE_FIXED_BYTES + len(data), channel_id, sequence, log_time, publish_time
+        entries += (log_time, self._chunk_bytes)
+        self._chunk += (
+            _MESSAGE_HEADER.pack(
+                _OPCODE_MESSAGE, _MESSAGE_FIXED_BYTES + len(data), channel_id, sequence, log_time, publish_time
+            ),
+            data,
         )
-        chunk += data
+        self._chunk_bytes += _MESSAGE_HEADER.size + len(data)
         if self._chunk_messages == 0:
             self._chunk_start_ns = self._chunk_end_ns = log_time
         elif log_time < self._chunk_start_ns:
@@ -172,8 +183,50 @@ class LeanMcapWriter:
             self._chunk_end_ns = log_time
         self._chunk_messages += 1
         self._message_counts[channel_id] += 1
-        if len(chunk) >= self._chunk_size:
+        if self._chunk_bytes >= self._chunk_size:
             self._finish_chunk()
+
+    def add_messages(self, channel_ids: Sequence[int], log_times: Sequence[int], datas: Sequence[bytes]) -> None:
+        """Append messages in order, as :meth:`add_message` would one by one (publish time = log time,
+        sequence 0), to the same bytes and the same chunks, at a fraction of the Python work per message."""
+        count = len(datas)
+        if not (len(channel_ids) == len(log_times) == count):
+            raise ValueError("one channel id and one log time per message")
+        unknown = set(channel_ids) - self._channels.keys()
+        if unknown:
+            raise ValueError(f"unknown channel id {min(unknown)}")
+        header, opcode, fixed = _MESSAGE_HEADER.pack, _OPCODE_MESSAGE, _MESSAGE_FIXED_BYTES
+        # Where each message's record starts, counted from the first one's start.
+        starts = list(accumulate([_MESSAGE_HEADER.size + len(d) for d in datas], initial=0))
+        first = 0
+        while first < count:
+            base = self._chunk_bytes - starts[first]
+            # The chunk is full after the first message that takes it to the chunk size, as one by one.
+            last = min(count, bisect_left(starts, self._chunk_size - base, first + 1))
+            ids, times = channel_ids[first:last], log_times[first:last]
+            self._chunk += chain.from_iterable(
+                (header(opcode, fixed + len(d), c, 0, t, t), d)
+                for c, t, d in zip(ids, times, datas[first:last], strict=True)
+            )
+            self._chunk_bytes = base + starts[last]
+            index = self._chunk_index
+            for c, t, at in zip(ids, times, starts[first:last], strict=True):
+                entries = index.get(c)
+                if entries is None:
+                    entries = index[c] = []
+                entries += (t, base + at)
+            low, high = min(times), max(times)
+            if self._chunk_messages == 0:
+                self._chunk_start_ns, self._chunk_end_ns = low, high
+            else:
+                self._chunk_start_ns = min(self._chunk_start_ns, low)
+                self._chunk_end_ns = max(self._chunk_end_ns, high)
+            self._chunk_messages += last - first
+            for c, n in Counter(ids).items():
+                self._message_counts[c] += n
+            if self._chunk_bytes >= self._chunk_size:
+                self._finish_chunk()
+            first = last
 
     def _finish_chunk(self) -> None:
         """Compress and write the open chunk and its message indexes (nothing without messages:
@@ -182,7 +235,7 @@ class LeanMcapWriter:
 
         if self._chunk_messages == 0:
             return
-        raw = bytes(self._chunk)
+        raw = b"".join(self._chunk)
         compressed = self._compressor.compress(raw)
         start, end = self._chunk_start_ns, self._chunk_end_ns
         chunk = self._record_bytes(
@@ -220,7 +273,7 @@ class LeanMcapWriter:
             self._start_ns, self._end_ns = min(self._start_ns, start), max(self._end_ns, end)
         self._message_count += self._chunk_messages
         self._chunk_count += 1
-        self._chunk = bytearray()
+        self._chunk, self._chunk_bytes = [], 0
         self._chunk_index = {}
         self._chunk_messages = 0
 

@@ -66,6 +66,9 @@ def color(rgba: Sequence[float]) -> dict[str, float]:
 
 _STAMP = "\x01"
 """Where a message's ``{sec, nsec}`` object goes in the templates: filled in once per message, after the numbers."""
+_STAMP_BYTES = _STAMP.encode("ascii")
+_STAMP_FORMAT = b'{"sec":%d,"nsec":%d}'
+"""What a stamp mark becomes: the message's time as ``{sec, nsec}``."""
 _MICRO = "%de-6"
 """A number slot of the templates: an integer count of millionths, e.g. ``1234567e-6`` for 1.234567.
 
@@ -87,6 +90,10 @@ def _micro_literal(value: float) -> str:
 class _Template:
     """A JSON text with integer slots (numbers in millionths) and stamp marks filled per message.
 
+    The text is kept as UTF-8 bytes and filled with ``bytes %``: measured on the trace's ``/tf``
+    message (45 slots in 3.6 kB), half the cost of formatting a ``str`` and encoding it. (In UTF-8,
+    the bytes of a multi-byte character are all >= 0x80, so none is ``%`` or the stamp mark.)
+
     Args:
         template: the text, with ``%de-6`` slots and :data:`_STAMP` marks.
         variable: boolean mask over a message's flattened values: which of them have slots (the
@@ -94,7 +101,7 @@ class _Template:
     """
 
     def __init__(self, template: str, variable: np.ndarray) -> None:
-        self._template = template
+        self._template = template.encode("utf-8")
         self._variable = np.asarray(variable, dtype=bool).ravel()
         self._variable_list = self._variable.tolist()
         self._all_variable = bool(self._variable.all())
@@ -106,17 +113,16 @@ class _Template:
         data = np.asarray(values, dtype=float).reshape(len(times_ns), -1)
         if data.shape[1] != self._variable.size:
             raise ValueError(f"expected {self._variable.size} values per message, got {data.shape[1]}")
-        data = data[:, self._variable]
+        if not self._all_variable:
+            data = data[:, self._variable]
         if not np.isfinite(data).all():
             raise ValueError("message with a non-finite value")
         rows = np.rint(data * 1e6).astype(np.int64).tolist()
-        template = self._template
-        out = []
-        for t, row in zip(times_ns, rows, strict=True):
-            sec, nsec = divmod(int(t), 1_000_000_000)
-            text = (template % tuple(row)).replace(_STAMP, f'{{"sec":{sec},"nsec":{nsec}}}')
-            out.append(text.encode("utf-8"))
-        return out
+        template, mark = self._template, _STAMP_BYTES
+        return [
+            (template % tuple(row)).replace(mark, _STAMP_FORMAT % divmod(int(t), 1_000_000_000))
+            for t, row in zip(times_ns, rows, strict=True)
+        ]
 
     def fill_one(self, time_ns: int, values: Sequence[float]) -> bytes:
         """One message from a flat sequence of every value (constants included), in plain Python:
@@ -130,8 +136,7 @@ class _Template:
             numbers = tuple([round(v * 1e6) for v in picked])
         except (ValueError, OverflowError):  # round() of NaN or infinity
             raise ValueError("message with a non-finite value") from None
-        sec, nsec = divmod(int(time_ns), 1_000_000_000)
-        return (self._template % numbers).replace(_STAMP, f'{{"sec":{sec},"nsec":{nsec}}}').encode("utf-8")
+        return (self._template % numbers).replace(_STAMP_BYTES, _STAMP_FORMAT % divmod(int(time_ns), 1_000_000_000))
 
 
 class TfEncoder:

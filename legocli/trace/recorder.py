@@ -36,6 +36,8 @@ SAMPLE_BATCH = 64
 """State samples buffered before they are converted and written together."""
 POSE_ERROR_RATE_HZ = 10.0
 """Rate of ``/base/pose_error`` (simulated time); the state samples' rate when that is lower."""
+_SAMPLE_TOPICS = ("/tf", "/joint_states", "/base/pose", "/base/pose_error")
+"""The topics of a state sample, in the order each sample writes them."""
 
 
 def kpi_record(summary: Mapping[str, Any], wall_clock_fields: Iterable[str] = WALL_CLOCK_FIELDS) -> dict[str, Any]:
@@ -106,6 +108,7 @@ class Recorder:
         self._pending: list[tuple[int, KinematicState, Sequence[float]]] = []
         self._joint_frames = joint_frames(urdf_path)
         self._trees: dict[tuple[str, ...], tuple[JointTree, msg.TfEncoder]] = {}
+        self._fixed_channels: tuple[int, ...] | None = None
         metadata = {
             "legocli_version": __version__,
             "assignment": str(cfg.mission.assignment),
@@ -223,12 +226,19 @@ class Recorder:
             [times[k] for k in errors_at], pose_errors(est[errors_at], base_p[errors_at], base_q[errors_at])
         )
         error_of = dict(zip(errors_at, errors, strict=True))
-        write = self.writer.write_encoded
+        ids = self._fixed_channels
+        if ids is None:
+            ids = self._fixed_channels = tuple(self.writer.channel_id(t) for t in _SAMPLE_TOPICS)
+        tf_id, joints_id, pose_id, error_id = ids
+        channels: list[int] = []
+        stamps: list[int] = []
+        datas: list[bytes] = []
+        raw = isinstance(items[0], RawSample)
         for k, t in enumerate(times):
             item = items[k]
             frames = tf[k]
-            if isinstance(item, RawSample):
-                moved = self._bricks_written.moved_rows(item.changed)
+            if raw:
+                moved = self._bricks_written.moved_rows(item.changed) if item.changed else None
             elif item.brick_positions_m is not None and item.brick_quats_xyzw is not None:
                 moved = self._bricks_written.moved_arrays(item.brick_positions_m, item.brick_quats_xyzw)
             else:
@@ -236,11 +246,16 @@ class Recorder:
             if moved:
                 # The bricks that moved share the sample's /tf message: one message per instant.
                 frames = msg.join_transforms(frames, self._brick_message(t, moved))
-            write("/tf", t, frames)
-            write("/joint_states", t, joints[k])
-            write("/base/pose", t, poses[k])
-            if k in error_of:
-                write("/base/pose_error", t, error_of[k])
+            error = error_of.get(k)
+            if error is None:
+                channels += (tf_id, joints_id, pose_id)
+                stamps += (t, t, t)
+                datas += (frames, joints[k], poses[k])
+            else:
+                channels += (tf_id, joints_id, pose_id, error_id)
+                stamps += (t, t, t, t)
+                datas += (frames, joints[k], poses[k], error)
+        self.writer.write_many(channels, stamps, datas)
 
     def _raw_arrays(self, items: list, num_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Base link poses (S, 3), (S, 4) and joint positions (S, J) of raw readings, whole batch at once."""

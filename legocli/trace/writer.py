@@ -113,6 +113,26 @@ class TraceWriter:
         """Write a message already encoded (by an encoder of this writer) on one of the fixed topics."""
         self._write(topic, TOPIC_SCHEMAS[topic], time_ns, data)
 
+    def channel_id(self, topic: str) -> int:
+        """The channel of one of the fixed topics (registered when the file was opened), for :meth:`write_many`."""
+        return self._channel(topic, TOPIC_SCHEMAS[topic])
+
+    def write_many(self, channel_ids: Sequence[int], times_ns: Sequence[int], datas: Sequence[bytes]) -> None:
+        """Write encoded messages in order, as :meth:`write_encoded` would one by one, on channels of
+        :meth:`channel_id`: the same bytes, without the per-message calls (a trace has tens of thousands)."""
+        if self._closed:
+            raise ValueError(f"trace {self.path} is closed")
+        if not datas:
+            return
+        self._mcap.add_messages(channel_ids, times_ns, datas)
+        latest = max(times_ns)
+        if latest > self.last_time_ns:
+            self.last_time_ns = latest
+        if self._tap is not None:
+            topics = {c: t for t, c in self._channels.items()}
+            for c, t, data in zip(channel_ids, times_ns, datas, strict=True):
+                self._tap(topics[c], t, data)
+
     def tf_encoder(
         self, parents: Sequence[str], children: Sequence[str], constant: np.ndarray | None = None
     ) -> msg.TfEncoder:
