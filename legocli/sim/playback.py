@@ -82,7 +82,6 @@ class StateCapture:
             raise ValueError("the scene has no robot")
         c = scene.client
         self._client = c
-        self._body = robot.body
         self._robot = robot
         self.joint_names = tuple(
             pb.getJointInfo(robot.body, j, physicsClientId=c)[1].decode() for j in robot.movable_joints
@@ -116,9 +115,10 @@ class StateCapture:
         Only base, joint and brick states are read: they never change the simulation (link states
         would need PyBullet's forward-kinematics pass, which does).
         """
-        c, body = self._client, self._body
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        # The robot reads its joints once per physics step (its encoders have asked already).
+        c = self._client
+        # The robot reads its base pose and joints once per physics step (the pose sensor and the
+        # encoders have asked already).
+        pos, orn = self._robot.base_com_pose()
         joints = tuple([s[0] for s in self._robot.joint_states()])
         changed = []
         if self._bricks:
@@ -210,6 +210,7 @@ class KinematicPlayer:
         c, robot = self.scene.client, self.robot
         p, q = self._to_com(state.base_position_m, state.base_quat_xyzw, *self._base_off)
         pb.resetBasePositionAndOrientation(robot.body, p[0].tolist(), q[0].tolist(), physicsClientId=c)
+        robot.moved_by_hand()
         for name, value in zip(state.joint_names, state.joint_positions, strict=True):
             index = robot.joint_index.get(name)
             if index is not None:

@@ -85,6 +85,8 @@ class SimRobot:
         self._physics_steps = physics_steps
         self._states_at: int | None = None
         self._states: tuple = ()
+        self._com_pose_at: int | None = None
+        self._com_pose: tuple = ()
         self._T_com_link = com_to_link(client, self.body)
         T = self._T_com_link
         self._com_link_rows = tuple(tuple(float(v) for v in T[i, :]) for i in range(2))
@@ -116,7 +118,7 @@ class SimRobot:
         Called every control step by the pose sensor, so it is plain float arithmetic rather than
         4x4 numpy products (which cost several times more for one pose).
         """
-        (px, py, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        (px, py, _), (qx, qy, qz, qw) = self.base_com_pose()
         r00 = 1 - 2 * (qy * qy + qz * qz)
         r01 = 2 * (qx * qy - qz * qw)
         r02 = 2 * (qx * qz + qy * qw)
@@ -130,6 +132,26 @@ class SimRobot:
         xx = r00 * a00 + r01 * a10 + r02 * self._com_link_a20
         xy = r10 * a00 + r11 * a10 + r12 * self._com_link_a20
         return x, y, math.atan2(xy, xx)
+
+    def base_com_pose(self) -> tuple:
+        """PyBullet's ``(position, xyzw)`` of the base's centre of mass (ground truth).
+
+        Read once per physics step when the robot knows the step counter, as :meth:`joint_states`:
+        the pose sensor and the trace both ask after every control step. The numbers are PyBullet's
+        either way (a body moves only in a physics step, or by :meth:`moved_by_hand`).
+        """
+        if self._physics_steps is None:
+            return pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        step = self._physics_steps()
+        if step != self._com_pose_at:
+            self._com_pose = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+            self._com_pose_at = step
+        return self._com_pose
+
+    def moved_by_hand(self) -> None:
+        """The robot was re-posed without a physics step (``resetBasePositionAndOrientation``, a joint
+        reset): read its state again at the next call."""
+        self._states_at = self._com_pose_at = None
 
     def joint_states(self) -> tuple:
         """PyBullet's states of the :attr:`movable_joints` (position, velocity, reaction, motor effort).
@@ -204,7 +226,7 @@ class SimRobot:
     def reset_joint(self, index: int, position: float) -> None:
         """Teleport one joint (building a scene, re-posing a recorded state); no physics step."""
         pb.resetJointState(self.body, index, position, physicsClientId=self.client)
-        self._states_at = None  # the joint moved without a physics step: read the states again
+        self.moved_by_hand()  # the joint moved without a physics step: read the states again
 
     def command_arm(self, q_rad, finger_opening_m: float, qd_radps=None) -> None:
         """Position targets (with optional velocity feed-forward) for the arm and the fingers.

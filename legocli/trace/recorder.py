@@ -154,7 +154,10 @@ class Recorder:
         if read is None:
             self.on_state(time_s, self._capture(loop.scene), est)
             return
-        self._queue(time_s, RawSample(read(loop.scene)), est)
+        # As _queue, less the clock (take has moved it on): this runs at every sample.
+        self._pending.append((msg.ns_of(time_s), RawSample(read(loop.scene)), est))
+        if len(self._pending) >= self._batch:
+            self._flush()
 
     def on_raw(self, time_s: float, reading: tuple, est_pose: Sequence[float]) -> None:
         """Record one sample given as ``StateCapture.read`` returns it (needs ``capture`` for its
