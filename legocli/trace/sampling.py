@@ -6,6 +6,7 @@ Plain arithmetic on simulated time and pose arrays; no simulator, no file.
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -13,6 +14,7 @@ from legocli.geometry.angles import wrap_angle
 
 BRICK_MOVED_M = 1e-4
 """A brick whose pose changed by more than this (metres, or quaternion units) gets a new ``/tf``."""
+_MOVED_LT = BRICK_MOVED_M.__lt__  # _MOVED_LT(d): d > BRICK_MOVED_M (False for NaN, as the comparison)
 
 
 def pose_errors(est_x_y_yaw: np.ndarray, base_p: np.ndarray, base_q: np.ndarray) -> np.ndarray:
@@ -101,8 +103,8 @@ class BrickTracker:
             if last is None or k >= len(last):
                 continue  # bricks unknown to the trace's world
             row = [*p, *q]
-            before = last[k].tolist()
-            if any(abs(a - b) > BRICK_MOVED_M for a, b in zip(row, before, strict=True)):
+            # Any |row - before| > BRICK_MOVED_M, iterated in C: the carried brick moves at every sample.
+            if any(map(_MOVED_LT, map(abs, map(operator.sub, row, last[k].tolist())))):
                 last[k] = row
                 moved.append((k, row))
         return moved
