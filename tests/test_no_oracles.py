@@ -9,8 +9,8 @@ leak into a decision:
    an attribute. (test_layers.py already keeps ``import pybullet`` inside sim/; this also catches
    a call through a module handed over from sim.)
 2. No truth accessor of the simulator's objects: the bricks' and the robot's true poses
-   (``T_world_brick``, ``brick_states``, ``brick_bodies``, ``true_base_pose``, ``T_world_base``,
-   ``T_world_link``), the raw finger joints (``finger_joint_states``, ``finger_opening_m``: the
+   (``T_world_brick``, ``brick_states``, ``brick_bodies``, ``true_base_pose``, ``base_com_pose``,
+   ``T_world_base``, ``T_world_link``), the raw finger joints (``finger_joint_states``, ``finger_opening_m``: the
    gripper's reading is the sensor), the body handles (``client``, ``body``) and the simulator's
    grip (``held``, ``grip``, ``grasp``, and the old oracles ``touching_both_fingers``, ``slipped``
    of a grasp). Each exception is listed in :data:`ALLOWED` with why it is no decision.
@@ -30,7 +30,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "legocli"
 DECIDING = ("mission", "planning")
 PYBULLET_API = frozenset(n for n in dir(pb) if not n.startswith("_") and callable(getattr(pb, n)))
 TRUTH = frozenset(
-    {"T_world_brick", "brick_states", "brick_bodies", "true_base_pose", "T_world_base", "T_world_link"}
+    {"T_world_brick", "brick_states", "brick_bodies", "true_base_pose", "base_com_pose", "T_world_base"}
+    | {"T_world_link"}
     | {"finger_joint_states", "finger_opening_m", "client", "body", "held", "grip", "grasp"}
     | {"touching_both_fingers", "nearest_brick", "nudge_brick", "nudge_brick_near", "release_point"}
 )

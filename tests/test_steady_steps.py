@@ -98,3 +98,27 @@ def test_a_turn_at_30_hz_ends_near_where_one_at_60_hz_does():
             ends.append(loop.robot.true_base_pose())
     (x1, y1, yaw1), (x2, y2, yaw2) = ends
     assert abs(x1 - x2) < 0.005 and abs(y1 - y2) < 0.005 and abs(yaw1 - yaw2) < 0.04
+
+
+def test_the_base_pose_is_read_once_per_physics_step_and_again_after_a_reset():
+    cfg, scene, loop = _rig(1)
+    with scene:
+        robot = scene.robot
+        calls = []
+        original = pb.getBasePositionAndOrientation
+        pb.getBasePositionAndOrientation = lambda *a, **kw: calls.append(1) or original(*a, **kw)
+        try:
+            first = robot.base_com_pose()
+            assert robot.base_com_pose() == first and robot.true_base_pose() and len(calls) == 1
+            scene.step(1)
+            robot.true_base_pose()
+            assert robot.base_com_pose() == original(robot.body, physicsClientId=scene.client)
+            assert len(calls) == 2
+            pos, orn = first
+            pb.resetBasePositionAndOrientation(
+                robot.body, (pos[0] + 1.0, pos[1], pos[2]), orn, physicsClientId=scene.client
+            )
+            robot.moved_by_hand()
+            assert robot.base_com_pose()[0][0] == pos[0] + 1.0 and len(calls) == 3
+        finally:
+            pb.getBasePositionAndOrientation = original

@@ -109,3 +109,25 @@ def test_a_message_on_an_unknown_channel_is_refused():
     w.start()
     with pytest.raises(ValueError, match="unknown channel"):
         w.add_message(5, 0, b"{}", 0)
+
+
+def test_trace_writer_write_many_gives_the_bytes_and_the_taps_of_write_encoded(tmp_path):
+    from legocli.trace.writer import TraceWriter
+
+    messages = [("/tf" if k % 3 else "/base/pose", 1000 * k, b'{"k":%d}' % k) for k in range(50)]
+    files, taps = [], []
+    for batched in (False, True):
+        seen = []
+        path = tmp_path / f"{batched}.mcap"
+        with TraceWriter(path, {"seed": "1"}, {}, chunk_size_bytes=300, tap=lambda *m, seen=seen: seen.append(m)) as w:
+            if batched:
+                w.write_many(
+                    [w.channel_id(t) for t, _, _ in messages], [t for _, t, _ in messages], [d for *_, d in messages]
+                )
+            else:
+                for topic, t, data in messages:
+                    w.write_encoded(topic, t, data)
+            assert w.last_time_ns == 49_000
+        files.append(path.read_bytes())
+        taps.append(seen)
+    assert files[0] == files[1] and taps[0] == taps[1] == messages
