@@ -9,6 +9,7 @@ a brick not found, misclassified, out of the 10 mm, or not delivered) exits with
 from __future__ import annotations
 
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
 import click
@@ -167,7 +168,9 @@ def run(
             console.print(f"live: {watch.live.url} (Foxglove: Open connection → Foxglove WebSocket)")
         inputs = load_inputs(cfg, seed, map_path, world_path)
         prepare_out_dir(cfg, inputs, out, force)
-        with console.status(f"assignment {assignment}, seed {seed}: simulating…"):
+        # Quiet, no spinner: its refresh thread would wake 12 times a second to draw nothing.
+        spinner = console.status(f"assignment {assignment}, seed {seed}: simulating…") if not quiet else nullcontext()
+        with spinner:
             try:
                 watching = {} if watch is None else {"watch": watch}  # a plain run calls it as it always has
                 summary = run_episode(
