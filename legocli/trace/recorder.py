@@ -110,6 +110,7 @@ class Recorder:
         self._joint_frames = joint_frames(urdf_path)
         self._trees: dict[tuple[str, ...], tuple[JointTree, msg.TfEncoder]] = {}
         self._fixed_channels: tuple[int, ...] | None = None
+        self._with_bricks: dict[tuple, msg.TfEncoder] = {}  # (joint names, moved bricks) -> /tf encoder
         metadata = {
             "legocli_version": __version__,
             "assignment": str(cfg.mission.assignment),
@@ -216,11 +217,19 @@ class Recorder:
             cached = self._trees[names] = (tree, encoder)
         tree, encoder = cached
         local_t, local_q = tree.local_poses(positions)
-        tf = encoder.encode_many(
-            times,
-            np.concatenate([base_p[:, None, :], local_t], axis=1),
-            np.concatenate([base_q[:, None, :], local_q], axis=1),
-        )
+        translations = np.concatenate([base_p[:, None, :], local_t], axis=1)
+        rotations = np.concatenate([base_q[:, None, :], local_q], axis=1)
+        # Which bricks moved, sample by sample (each against what was last written), before any is encoded.
+        if isinstance(items[0], RawSample):
+            moved = [self._bricks_written.moved_rows(item.changed) if item.changed else None for item in items]
+        else:
+            moved = [
+                self._bricks_written.moved_arrays(s.brick_positions_m, s.brick_quats_xyzw)
+                if s.brick_positions_m is not None and s.brick_quats_xyzw is not None
+                else None
+                for s in items
+            ]
+        tf = self._tf_messages(names, tree, encoder, times, translations, rotations, moved)
         joints = self.writer.joints_encoder(names).encode_many(times, positions)
         est = np.array([e for _, _, e in samples], dtype=float)
         poses = self.writer.base_pose_messages(times, est)
@@ -237,19 +246,8 @@ class Recorder:
         channels: list[int] = []
         stamps: list[int] = []
         datas: list[bytes] = []
-        raw = isinstance(items[0], RawSample)
         for k, t in enumerate(times):
-            item = items[k]
             frames = tf[k]
-            if raw:
-                moved = self._bricks_written.moved_rows(item.changed) if item.changed else None
-            elif item.brick_positions_m is not None and item.brick_quats_xyzw is not None:
-                moved = self._bricks_written.moved_arrays(item.brick_positions_m, item.brick_quats_xyzw)
-            else:
-                moved = None
-            if moved:
-                # The bricks that moved share the sample's /tf message: one message per instant.
-                frames = msg.join_transforms(frames, self._brick_message(t, moved))
             error = error_of.get(k)
             if error is None:
                 channels += (tf_id, joints_id, pose_id)
@@ -260,6 +258,37 @@ class Recorder:
                 stamps += (t, t, t, t)
                 datas += (frames, joints[k], poses[k], error)
         self.writer.write_many(channels, stamps, datas)
+
+    def _tf_messages(self, names, tree, encoder, times, translations, rotations, moved) -> list[bytes]:
+        """``/tf`` of each sample: the robot's frames and, in the same message, the bricks that moved
+        (``moved[k]``: ``(index, pose row)`` pairs or None), so that one instant has one message.
+
+        Samples are encoded in groups of the same moved bricks (the carried one, mostly), each with
+        one template of the robot's and those bricks' frames: the text of the robot's message with
+        the bricks' transforms after its own.
+        """
+        groups: dict[tuple[int, ...], list[int]] = {}
+        for k, m in enumerate(moved):
+            groups.setdefault(tuple(i for i, _ in m) if m else (), []).append(k)
+        out: list[bytes] = [b""] * len(times)
+        for bricks, ks in groups.items():
+            t, q = translations[ks], rotations[ks]
+            enc = encoder
+            if bricks:
+                enc = self._with_bricks.get((names, bricks))
+                if enc is None:
+                    constant = np.vstack(
+                        [np.full((1, 7), np.nan), tree.constant_values(), np.full((len(bricks), 7), np.nan)]
+                    )
+                    parents = ("world", *tree.parents, *("world",) * len(bricks))
+                    children = ("base_link", *tree.children, *(brick_frame(i) for i in bricks))
+                    enc = self._with_bricks[(names, bricks)] = msg.TfEncoder(parents, children, constant)
+                rows = np.array([[row for _, row in moved[k]] for k in ks], dtype=float)
+                t = np.concatenate([t, rows[:, :, :3]], axis=1)
+                q = np.concatenate([q, rows[:, :, 3:]], axis=1)
+            for k, data in zip(ks, enc.encode_many([times[k] for k in ks], t, q), strict=True):
+                out[k] = data
+        return out
 
     def _raw_arrays(self, items: list, num_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Base link poses (S, 3), (S, 4) and joint positions (S, J) of raw readings, whole batch at once."""
