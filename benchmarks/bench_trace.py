@@ -5,7 +5,8 @@ Usage: python benchmarks/bench_trace.py [--assignment 3] [--seed 0] [--repeats 3
 Prints the trace size, the median wall time (episode plus writing its outputs) of both variants,
 and the overhead: the median over repeats of (with trace / without), of wall and of CPU time
 (target: trace <= 10 MB, overhead <= 10 %). The trace is written by a child process
-(:mod:`legocli.trace.process`), on another core when there is one; its CPU time is printed too.
+(:mod:`legocli.trace.process`) on another core when there is one (in the episode's process when it
+may use a single core); the child's CPU time is printed too.
 """
 
 from __future__ import annotations
