@@ -17,7 +17,9 @@ ratios of their medians are printed: before/after in one invocation. Every check
 byte-compiled first, as an installed package's are.
 
 Ratios measured in one invocation are the figures to quote: on a shared machine the absolute CPU
-times move with the neighbours' load (caches, frequency).
+times move with the neighbours' load (caches, frequency), by 10 % from one run to the next here. The
+same figures per second of physics CPU (the same work in every run: the outputs are bit-identical)
+are printed too; they move less.
 """
 
 from __future__ import annotations
@@ -89,10 +91,19 @@ def report(name: str, on: list[dict], off: list[dict]) -> dict[str, float]:
         "rest": med(r["cpu_s"] - r["physics_s"] for r in on),
         "cpu_off": med(r["cpu_s"] for r in off),
         "trace": med(a["cpu_s"] - b["cpu_s"] for a, b in zip(on, off, strict=True)),
+        # The same physics measures how fast the machine ran each time: per physics second, the
+        # figures move far less with the neighbours' load than the seconds themselves.
+        "rest_per_physics": med((r["cpu_s"] - r["physics_s"]) / r["physics_s"] for r in on),
+        "rest_per_physics_off": med((r["cpu_s"] - r["physics_s"]) / r["physics_s"] for r in off),
     }
     print(
         f"{name}: CPU {figures['cpu']:6.2f} s with the trace, {figures['cpu_off']:6.2f} s without; "
         f"physics {figures['physics']:5.2f} s, the rest {figures['rest']:5.2f} s; the trace {figures['trace']:5.2f} s"
+    )
+    print(
+        f"{' ' * len(name)}  the rest per physics second: {figures['rest_per_physics']:.3f} with the trace, "
+        f"{figures['rest_per_physics_off']:.3f} without (the trace: "
+        f"{figures['rest_per_physics'] - figures['rest_per_physics_off']:.3f})"
     )
     return figures
 
@@ -128,6 +139,12 @@ def main() -> None:
         print(
             f"this / baseline: CPU {this['cpu'] / base['cpu']:.3f}, the rest beyond physics "
             f"{this['rest'] / base['rest']:.3f}, the trace {this['trace'] / base['trace']:.3f}"
+        )
+        trace = [f["rest_per_physics"] - f["rest_per_physics_off"] for f in (this, base)]
+        print(
+            f"  per physics second: the rest {this['rest_per_physics'] / base['rest_per_physics']:.3f} with the "
+            f"trace, {this['rest_per_physics_off'] / base['rest_per_physics_off']:.3f} without; "
+            f"the trace {trace[0] / trace[1]:.3f}"
         )
 
 
