@@ -122,6 +122,7 @@ class Scene:
         )
         if self.sleeper is not None:
             self.sleeper.robot_body = self.robot.body
+            self.sleeper.robot_pose = self.robot.base_com_pose
         return self.robot
 
     def step(self, n: int = 1, stride: int = 1) -> None:

@@ -60,6 +60,8 @@ class BrickSleeper:
         self.bodies = bodies
         self.dt_s = dt_s
         self.robot_body: int | None = None
+        self.robot_pose: Callable[[], tuple] | None = None
+        """The robot base's ``(position, xyzw)`` now (``SimRobot.base_com_pose``), when set."""
         """Bricks touching this body (the robot) are left awake: held, pushed or being picked."""
         self._anchor: dict[int, tuple] = {}  # body -> pose it has rested at
         self._rest_s: dict[int, float] = {}
@@ -143,7 +145,10 @@ class BrickSleeper:
         asleep = self._asleep
         if self.robot_body is None:
             return list(asleep)
-        rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)[0]
+        if self.robot_pose is not None:  # the robot's own per-step read, shared with its sensors
+            rx, ry, _ = self.robot_pose()[0]
+        else:
+            rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)[0]
         reach = ROBOT_REACH_M
         return [b for b, ((x, y, _), _) in asleep.items() if abs(x - rx) < reach and abs(y - ry) < reach]
 
