@@ -55,9 +55,9 @@ class SimConfig:
     steady_stride: PositiveInt = 2
     # 2: cruising and steady turns are controlled at 30 Hz. Measured on assignment 2
     # (bench_physics_rate.py --steady-periods 1 2 --turn-strides 2 4, seeds 2700-2705): with turns
-    # at 30 Hz physics, stop errors median 21.8 mm and max 39.7 mm against 21.3 and 39.7 at 60 Hz,
-    # for 12 % less CPU. Free arm motions stay at 60 Hz: at 30 Hz their grasps landed up to 11 mm
-    # off the brick's centre, against 3 mm.
+    # at 30 Hz physics, stop errors median 21.4 mm and max 39.8 mm against 21.3 and 39.7 with every
+    # period at 60 Hz; the default run takes 21 193 control steps instead of 30 272. Free arm motions
+    # stay at 60 Hz: at 30 Hz their grasps landed up to 11 mm off the brick's centre, against 3 mm.
     steady_periods: PositiveInt = 2
     # 4: a turn at a constant rate is integrated at 30 Hz, one physics step per 30 Hz control step
     # (a turn on the spot is open loop in time). Not for driving: at 30 Hz physics the wheels'
