@@ -44,6 +44,10 @@ ROBOT_REACH_M = 1.5
 """While long steps are taken, only sleeping bricks this near the robot's centre of mass (in x and in y) are
 read: the gripper reaches 0.95 m ahead of ``base_link`` (plus the fingers and a brick), the base's
 corners 0.54 m from it."""
+REACH_SLACK_M = 0.25
+"""The sleeping bricks within :data:`ROBOT_REACH_M` plus this of where the robot was are kept as the
+candidates to read while it stays within this of there: sleeping bricks do not move, so the exact
+ones in reach are found among a few, not among every brick, each control step."""
 
 
 class BrickSleeper:
@@ -69,6 +73,12 @@ class BrickSleeper:
         self._dozing: dict[int, tuple] = {}  # body -> (its pose when last looked at, just sent to sleep)
         self._skipped_steps = 0  # short steps not looked at (see skip)
         self._long_steps = False  # every brick but the carried one slept at the last update
+        # Kept between updates while the sleeping set stays as it is (counted in _changes):
+        self._changes = 0  # how many times a brick fell asleep or woke
+        self._awake_at: tuple[int, int] | None = None  # (changes, bricks) _awake was listed at
+        self._awake: list[int] = []  # the bodies not asleep, in the order of ``bodies``
+        self._near_at: tuple[int, float, float] | None = None  # (changes, x, y) _near_asleep was listed at
+        self._near_asleep: list[tuple[int, float, float]] = []  # (body, x, y): asleep near there
         self.held: Callable[[], int | None] | None = None
         """The brick the gripper carries, if any (the simulator's grip): long steps are taken while
         it is awake, every other brick asleep."""
@@ -99,9 +109,13 @@ class BrickSleeper:
         return self._others_asleep()
 
     def _others_asleep(self) -> bool:
-        held = self.held() if self.held is not None else None
-        awake_held = held is not None and held not in self._asleep
-        return len(self._asleep) + awake_held == len(self.bodies)
+        asleep, missing = self._asleep, len(self.bodies) - len(self._asleep)
+        if missing == 0:
+            return True
+        if missing > 1 or self.held is None:
+            return False
+        held = self.held()
+        return held is not None and held not in asleep
 
     def update(self, steps: int) -> None:
         """Account for ``steps`` physics steps just taken (and any skipped): wake, rest and sleep
@@ -118,11 +132,15 @@ class BrickSleeper:
         self._skipped_steps = 0
         woken = self._check_sleeping(list(asleep)) if swept else []
         c = self.client
-        for body in [b for b in self.bodies if b not in asleep and b not in woken]:
+        awake = self._awake_bodies()
+        if woken:
+            awake = [b for b in awake if b not in woken]
+        for body in awake:
             pose = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             dozing = self._dozing.pop(body, None)
             if dozing is not None and pose == dozing[0]:
                 asleep[body] = pose  # not integrated since the last update: asleep
+                self._changes += 1
                 continue
             if dozing is not None and dozing[1] and _near(pose, self._anchor[body]):
                 # Integrated once more after it was sent to sleep (see _sleep): sending it again would
@@ -137,9 +155,21 @@ class BrickSleeper:
             if self._rest_s[body] >= REST_TIME_S - 1e-9 and not self._touches_robot(body):
                 self._sleep(body, pose)
         long_steps = self._others_asleep()
-        if long_steps and not swept:
-            self._check_sleeping(self._within_reach() if self._long_steps else list(asleep))
-        self._long_steps = self._others_asleep()
+        if (
+            long_steps
+            and not swept
+            and self._check_sleeping(self._within_reach() if self._long_steps else list(asleep))
+        ):
+            long_steps = self._others_asleep()
+        self._long_steps = long_steps
+
+    def _awake_bodies(self) -> list[int]:
+        """The bodies not asleep, in the order of :attr:`bodies` (listed again only when that changed)."""
+        at = (self._changes, len(self.bodies))
+        if at != self._awake_at:
+            asleep = self._asleep
+            self._awake, self._awake_at = [b for b in self.bodies if b not in asleep], at
+        return self._awake
 
     def _within_reach(self) -> list[int]:
         asleep = self._asleep
@@ -149,8 +179,15 @@ class BrickSleeper:
             rx, ry, _ = self.robot_pose()[0]
         else:
             rx, ry, _ = pb.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)[0]
+        at = self._near_at
+        if at is None or at[0] != self._changes or abs(rx - at[1]) > REACH_SLACK_M or abs(ry - at[2]) > REACH_SLACK_M:
+            wide = ROBOT_REACH_M + 2.0 * REACH_SLACK_M  # a margin over the slack for rounding
+            self._near_asleep = [
+                (b, x, y) for b, ((x, y, _), _) in asleep.items() if abs(x - rx) < wide and abs(y - ry) < wide
+            ]
+            self._near_at = (self._changes, rx, ry)
         reach = ROBOT_REACH_M
-        return [b for b, ((x, y, _), _) in asleep.items() if abs(x - rx) < reach and abs(y - ry) < reach]
+        return [b for b, x, y in self._near_asleep if abs(x - rx) < reach and abs(y - ry) < reach]
 
     def _check_sleeping(self, bodies: list[int]) -> list[int]:
         """Mark awake the sleeping ``bodies`` whose pose has changed (a sleeping pose does not);
@@ -171,6 +208,7 @@ class BrickSleeper:
 
     def _woken(self, body: int, pose) -> None:
         del self._asleep[body]  # touched, nudged or let go
+        self._changes += 1
         self.wakes += 1
         self._anchor[body], self._rest_s[body] = pose, 0.0
 
