@@ -44,14 +44,15 @@ class PoseEstimator:
 
     def predict(self, left_angle_rad: float, right_angle_rad: float) -> None:
         """Integrate the wheels' rotation since the last call (midpoint rule)."""
-        if self._last_wheels is not None:
-            d_left = left_angle_rad - self._last_wheels[0]
-            d_right = right_angle_rad - self._last_wheels[1]
-            ds, dyaw = body_twist(d_left, d_right, self._r, self._b)
-            mid = self.pose.yaw_rad + dyaw / 2.0
-            self.pose.x_m += ds * math.cos(mid)
-            self.pose.y_m += ds * math.sin(mid)
-            self.pose.yaw_rad = wrap_angle(self.pose.yaw_rad + dyaw)
+        last = self._last_wheels
+        if last is not None:
+            ds, dyaw = body_twist(left_angle_rad - last[0], right_angle_rad - last[1], self._r, self._b)
+            pose = self.pose
+            yaw = pose.yaw_rad
+            mid = yaw + dyaw / 2.0
+            pose.x_m += ds * math.cos(mid)
+            pose.y_m += ds * math.sin(mid)
+            pose.yaw_rad = wrap_angle(yaw + dyaw)
         self._last_wheels = (left_angle_rad, right_angle_rad)
 
     def reset(self, x_m: float, y_m: float, yaw_rad: float) -> None:
@@ -60,7 +61,8 @@ class PoseEstimator:
 
     def correct(self, x_m: float, y_m: float, yaw_rad: float) -> None:
         """Blend in one absolute pose measurement."""
-        g = self._gain
-        self.pose.x_m += g * (x_m - self.pose.x_m)
-        self.pose.y_m += g * (y_m - self.pose.y_m)
-        self.pose.yaw_rad = wrap_angle(self.pose.yaw_rad + g * wrap_angle(yaw_rad - self.pose.yaw_rad))
+        g, pose = self._gain, self.pose
+        pose.x_m += g * (x_m - pose.x_m)
+        pose.y_m += g * (y_m - pose.y_m)
+        yaw = pose.yaw_rad
+        pose.yaw_rad = wrap_angle(yaw + g * wrap_angle(yaw_rad - yaw))

@@ -131,23 +131,24 @@ class ControlLoop:
     def _advance(self, v_mps: float, omega_radps: float, periods: int, stride: int) -> None:
         """Command the twist (rate-limited over ``periods``), step physics ``periods`` control
         periods at ``stride``, then odometry, one pose reading per period and the hooks."""
-        v = rate_limit(self.twist[0], v_mps, self._dv * periods)
-        w = rate_limit(self.twist[1], omega_radps, self._dw * periods)
-        if (v, w) == (0.0, 0.0):
+        robot, estimator, twist = self.robot, self.estimator, self.twist
+        v = rate_limit(twist[0], v_mps, self._dv * periods)
+        w = rate_limit(twist[1], omega_radps, self._dw * periods)
+        if v == 0.0 and w == 0.0:
             if not self._braked:
-                self.robot.brake()
+                robot.brake()
                 self._braked = True
         else:
-            self.robot.set_wheel_speeds(
-                *wheel_speeds(v, w, self.cfg.base.wheel_radius_m, self.cfg.base.wheel_separation_m)
-            )
+            base = self.cfg.base
+            robot.set_wheel_speeds(*wheel_speeds(v, w, base.wheel_radius_m, base.wheel_separation_m))
             self._braked = False
         self.twist = (v, w)
         self.scene.step(self.steps_per_control * periods, stride)
-        self.estimator.predict(*self.robot.wheel_angles())
+        estimator.predict(*robot.wheel_angles())
+        read, correct = self.sensor.read, estimator.correct
         for _ in range(periods):
-            self._last_reading = self.sensor.read()
-            self.estimator.correct(*self._last_reading)
+            self._last_reading = reading = read()
+            correct(*reading)
         for hook in self.on_step:
             hook(self)
 

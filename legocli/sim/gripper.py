@@ -199,8 +199,9 @@ class FrictionGrasp:
         (q_l, q_r), (v_l, v_r), (f_l, f_r) = robot.finger_joint_states()
         opening, speed = q_l + q_r, v_l + v_r
         target = robot.finger_target_opening_m
-        for body in [b for b in self._clearing if not self._near_gripper(b, margin_m=0.005)]:
-            self._collisions(body, self._clearing.pop(body), True)
+        if self._clearing:  # usually empty: no list to build
+            for body in [b for b in self._clearing if not self._near_gripper(b, margin_m=0.005)]:
+                self._collisions(body, self._clearing.pop(body), True)
         if self.held is not None and target >= self._held_opening_m + s.release_margin_m:
             self._let_go(push_mps=None)
         elif self.held is None:
