@@ -126,11 +126,12 @@ class SimRobot:
         r11 = 1 - 2 * (qx * qx + qz * qz)
         r12 = 2 * (qy * qz - qx * qw)
         (a00, a01, a02, tx), (a10, a11, a12, ty) = self._com_link_rows
-        x = px + r00 * tx + r01 * ty + r02 * self._com_link_tz
-        y = py + r10 * tx + r11 * ty + r12 * self._com_link_tz
+        tz, a20 = self._com_link_tz, self._com_link_a20
+        x = px + r00 * tx + r01 * ty + r02 * tz
+        y = py + r10 * tx + r11 * ty + r12 * tz
         # x axis of the link frame = R_com @ R_com_link[:, 0]
-        xx = r00 * a00 + r01 * a10 + r02 * self._com_link_a20
-        xy = r10 * a00 + r11 * a10 + r12 * self._com_link_a20
+        xx = r00 * a00 + r01 * a10 + r02 * a20
+        xy = r10 * a00 + r11 * a10 + r12 * a20
         return x, y, math.atan2(xy, xx)
 
     def base_com_pose(self) -> tuple:
@@ -140,9 +141,10 @@ class SimRobot:
         the pose sensor and the trace both ask after every control step. The numbers are PyBullet's
         either way (a body moves only in a physics step, or by :meth:`moved_by_hand`).
         """
-        if self._physics_steps is None:
+        steps = self._physics_steps
+        if steps is None:
             return pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-        step = self._physics_steps()
+        step = steps()
         if step != self._com_pose_at:
             self._com_pose = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
             self._com_pose_at = step
@@ -160,9 +162,10 @@ class SimRobot:
         motors and the trace all ask within one control step, and one call for all the joints
         costs about what one call for two does. The numbers are PyBullet's either way.
         """
-        if self._physics_steps is None:
+        steps = self._physics_steps
+        if steps is None:
             return pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
-        step = self._physics_steps()
+        step = steps()
         if step != self._states_at:
             self._states = pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
             self._states_at = step
@@ -289,8 +292,8 @@ class SimRobot:
         squeezing an object reports a negative force (PyBullet's applied motor torque of a prismatic
         joint, i.e. the force the position motor applied during the last physics step).
         """
-        s = self.joint_states()
-        left, right = s[self._finger_slots[0]], s[self._finger_slots[1]]
+        s, (k_left, k_right) = self.joint_states(), self._finger_slots
+        left, right = s[k_left], s[k_right]
         return (left[0], right[0]), (left[1], right[1]), (left[3], right[3])
 
     # --- frames -----------------------------------------------------------------------------

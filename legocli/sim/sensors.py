@@ -19,16 +19,17 @@ class PoseSensor:
         self._robot = robot
         self._rng = rng
         self._sigma = np.array([sigma_xy_m, sigma_xy_m, sigma_yaw_rad])
-        self._noise: list[tuple[float, float, float]] = []
+        self._noise: list[list[float]] = []  # rows (x, y, yaw)
         self._next = 0
 
     def read(self) -> tuple[float, float, float]:
         """One noisy reading (x_m, y_m, yaw_rad)."""
-        if self._next >= len(self._noise):
+        k = self._next
+        if k >= len(self._noise):
             # As Python floats, once per block: a reading then indexes no numpy array.
-            self._noise = [tuple(row) for row in (self._rng.normal(size=(self._BLOCK, 3)) * self._sigma).tolist()]
-            self._next = 0
-        nx, ny, nyaw = self._noise[self._next]
-        self._next += 1
+            self._noise = (self._rng.normal(size=(self._BLOCK, 3)) * self._sigma).tolist()
+            k = 0
+        nx, ny, nyaw = self._noise[k]
+        self._next = k + 1
         x, y, yaw = self._robot.true_base_pose()
         return x + nx, y + ny, yaw + nyaw
