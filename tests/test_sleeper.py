@@ -124,3 +124,36 @@ def test_long_steps_go_on_while_the_gripper_carries_a_brick_and_every_other_slee
         scene.wake(other)
         scene.step(2, STRIDE)
         assert scene._stride == 1  # another brick awake: short steps again
+
+
+def test_the_sleeping_bricks_in_reach_are_those_an_exact_look_at_all_of_them_finds():
+    """The kept candidates near the robot (REACH_SLACK_M) give the same bricks, in the same order, as
+    looking at every sleeping brick, however the robot moves and whatever falls asleep or wakes."""
+    from legocli.sim.sleeper import ROBOT_REACH_M, BrickSleeper
+
+    rng = np.random.default_rng(3)
+    bodies = list(range(40))
+    sleeper = BrickSleeper(client=0, bodies=bodies, dt_s=1 / 120)
+    robot = [0.0, 0.0]
+    sleeper.robot_body, sleeper.robot_pose = 99, lambda: ((robot[0], robot[1], 0.1), (0.0, 0.0, 0.0, 1.0))
+    spots = {
+        b: ((float(x), float(y), 0.01), (0.0, 0.0, 0.0, 1.0)) for b, (x, y) in enumerate(rng.uniform(-4, 4, (40, 2)))
+    }
+    sleeper._asleep.update((b, spots[b]) for b in bodies[:30])
+    seen = set()
+    for k in range(3000):
+        robot[0] += float(rng.normal(0.0, 0.02))
+        robot[1] += float(rng.normal(0.0, 0.02))
+        if k % 97 == 0:  # one wakes, another falls asleep
+            sleeper._woken(next(iter(sleeper._asleep)), spots[0])
+            sleeper._asleep[int(rng.choice([b for b in bodies if b not in sleeper._asleep]))] = None
+            sleeper._asleep = {b: spots[b] for b in sleeper._asleep}
+            sleeper._changes += 1
+        exact = [
+            b
+            for b, ((x, y, _), _) in sleeper._asleep.items()
+            if abs(x - robot[0]) < ROBOT_REACH_M and abs(y - robot[1]) < ROBOT_REACH_M
+        ]
+        assert sleeper._within_reach() == exact
+        seen.update(exact)
+    assert len(seen) > 10  # the robot wandered past many bricks
