@@ -122,3 +122,26 @@ def test_the_base_pose_is_read_once_per_physics_step_and_again_after_a_reset():
             assert robot.base_com_pose()[0][0] == pos[0] + 1.0 and len(calls) == 3
         finally:
             pb.getBasePositionAndOrientation = original
+
+
+def test_a_relocalization_averages_one_reading_per_period_and_stands_settled_two_periods_a_step():
+    cfg, scene, loop = _rig(2)
+    with scene:
+        noisy = PoseSensor(loop.robot, np.random.default_rng(1), 0.01, 0.01)
+        loop.sensor = noisy
+        readings = []
+        original_read = noisy.read
+        noisy.read = lambda: readings.append(original_read()) or readings[-1]
+        steps = []
+        loop.on_step.append(lambda lp: steps.append(lp.scene.steps))
+        duration_s = 0.55  # 33 periods: 15 settling, 18 steady (9 steps of two)
+        est = loop.relocalize(duration_s)
+        periods = round(duration_s / cfg.sim.control_dt_s)
+        assert len(readings) == periods  # every period read, none twice
+        assert scene.steps == 60 + periods * cfg.sim.steps_per_control
+        # Settling: one period a step; then steps of sim.steady_periods periods.
+        per_step = np.diff([60, *steps]) // cfg.sim.steps_per_control
+        settle = round(0.25 / cfg.sim.control_dt_s)
+        assert per_step.tolist() == [1] * settle + [cfg.sim.steady_periods] * ((periods - settle) // 2)
+        mean = np.mean(np.array(readings), axis=0)
+        assert np.allclose((est.x_m, est.y_m), mean[:2], atol=1e-12)

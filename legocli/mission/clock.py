@@ -61,7 +61,8 @@ class ControlLoop:
         """The physics' say whether a steady phase may take long steps now (the rig sets it: not
         while the fingers squeeze a brick, whose soft contacts need the short step)."""
         self.on_step: list[Callable[[ControlLoop], None]] = []
-        self._last_reading = (initial.x_m, initial.y_m, initial.yaw_rad)
+        self._last_readings: list[tuple[float, float, float]] = [(initial.x_m, initial.y_m, initial.yaw_rad)]
+        """The pose readings of the last control step, one per period it spanned."""
         self.max_mission_time_s = cfg.mission.max_mission_time_s
         self.max_wall_time_s = cfg.mission.max_wall_time_s
         self._wall_start_s = time.perf_counter()
@@ -106,8 +107,9 @@ class ControlLoop:
         steady step is integrated with longer physics steps (``sim.steady_stride``); with
         :attr:`steady_periods` steady periods ahead it spans that many, the command held over
         them, as a slower controller would (``sim.steady_periods``: the drive asks for it while
-        cruising, the arm never, as its grasps need every period). The pose sensor is still read
-        and blended once per period (its readings taken at the step's end).
+        cruising, a re-localization while standing, the arm never, as its grasps need every
+        period). The pose sensor is still read and blended once per period (its readings taken at
+        the step's end, kept in :attr:`_last_readings`).
 
         Raises:
             MissionTimeout: before stepping, when the time budget is used up (:meth:`check_budget`).
@@ -146,8 +148,8 @@ class ControlLoop:
         self.scene.step(self.steps_per_control * periods, stride)
         estimator.predict(*robot.wheel_angles())
         read, correct = self.sensor.read, estimator.correct
-        for _ in range(periods):
-            self._last_reading = reading = read()
+        self._last_readings = readings = [read() for _ in range(periods)]
+        for reading in readings:
             correct(*reading)
         for hook in self.on_step:
             hook(self)
@@ -166,14 +168,19 @@ class ControlLoop:
         """Stand still and replace the estimate by the mean of the pose readings meanwhile.
 
         Standing still, odometry adds nothing, and averaging n readings shrinks the sensor noise by
-        sqrt(n): with sigma 0.01 and 1 s at 120 Hz, about 1 mm and 1 mrad — what the upper camera's
-        0.9 m lever arm needs for millimetre localization.
+        sqrt(n): with sigma 0.01 and 1 s at 60 Hz, about 1.3 mm and 1.3 mrad — what the upper camera's
+        0.9 m lever arm needs for millimetre localization. Once settled, standing is steady: control
+        steps span ``sim.steady_periods`` periods, one reading still taken every period, the physics
+        at ``sim.steady_stride``. Not at 30 Hz physics: the braked base creeps (measured on the robot
+        alone: about 1 mm and 5 mrad a second), and assignment 1's localization errors doubled (median 2.9 mm, not 1.3).
         """
         self.stop()
-        readings = []
+        readings: list[tuple[float, float, float]] = []
         settle = round(RELOCALIZE_SETTLE_S / self.control_dt_s)
-        for k in range(max(1, round(duration_s / self.control_dt_s))):
-            self.step(0.0, 0.0, steady=k >= settle)
-            readings.append(self._last_reading)
+        total = max(1, round(duration_s / self.control_dt_s))
+        while len(readings) < total:
+            k = len(readings)
+            self.step(0.0, 0.0, steady=0 if k < settle else total - k)
+            readings.extend(self._last_readings)
         self.estimator.reset(*mean_pose(readings))
         return self.pose
