@@ -20,7 +20,9 @@ from legocli.sim.sensors import PoseSensor
 
 RELOCALIZE_SETTLE_S = 0.25
 """Standing still, the first this long after braking runs every physics step (the base and the arm
-settle on their soft contacts); the rest of a re-localization is steady."""
+settle on their soft contacts); the rest of a re-localization is steady. Settling at 60 Hz physics
+too (tried) left assignment 3's localization errors larger: median 1.68 mm and max 4.46 mm against
+1.25 and 3.29 (greedy, seeds 2720-2725)."""
 
 
 class MissionTimeout(Exception):
