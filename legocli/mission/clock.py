@@ -93,13 +93,6 @@ class ControlLoop:
                 f"wall-clock limit of {self.max_wall_time_s:g} s reached after {self.mission_time_s:.2f} s simulated"
             )
 
-    def periods(self, steady: int) -> int:
-        """The control periods a step with this ``steady`` (see :meth:`step`) will advance: a caller
-        that commands a reference per period (the arm) asks first, to command the right one."""
-        if steady >= self.steady_periods > 1 and self.stride_allowed():
-            return self.steady_periods
-        return 1
-
     def step(self, v_mps: float, omega_radps: float, steady: int = 0) -> int:
         """One control step commanding a body twist (acceleration-limited); returns the control
         periods it advanced.
@@ -126,8 +119,10 @@ class ControlLoop:
 
     def _steady_step(self, v_mps: float, omega_radps: float, steady: int, steady_stride: int) -> int:
         self.check_budget()
-        periods, stride = self.periods(steady), 1
-        if steady and self.stride_allowed():
+        periods, stride = 1, 1
+        if steady and self.stride_allowed():  # asked once: the rig's answer reads the grip
+            if steady >= self.steady_periods > 1:
+                periods = self.steady_periods
             stride = min(steady_stride, self.steps_per_control * periods)
         self._advance(v_mps, omega_radps, periods, stride)
         return periods
