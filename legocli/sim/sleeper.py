@@ -64,9 +64,9 @@ class BrickSleeper:
         self.bodies = bodies
         self.dt_s = dt_s
         self.robot_body: int | None = None
+        """Bricks touching this body (the robot) are left awake: held, pushed or being picked."""
         self.robot_pose: Callable[[], tuple] | None = None
         """The robot base's ``(position, xyzw)`` now (``SimRobot.base_com_pose``), when set."""
-        """Bricks touching this body (the robot) are left awake: held, pushed or being picked."""
         self._anchor: dict[int, tuple] = {}  # body -> pose it has rested at
         self._rest_s: dict[int, float] = {}
         self._asleep: dict[int, tuple] = {}  # body -> the pose it sleeps at
