@@ -20,7 +20,6 @@ from legocli.formats.urdf_frames import fixed_transform
 from legocli.geometry.transforms import se3_from_se2
 from legocli.perception.camera import CameraModel
 from legocli.perception.pipeline import CameraImages, CameraPoses, PerceivedBrick, load_models, locate, perceive
-from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 
 
@@ -71,9 +70,7 @@ class Eyes:
 
         For comparisons of two views from one parked pose (the drop check); ``perturb`` as in :meth:`look`.
         """
-        rgb, depth = render(
-            scene.client, scene.robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper, ground=scene.ground
-        )
+        rgb, depth = scene.render_camera("upper_camera_link", self.cfg.cameras.upper)
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         return depth, se3_from_se2(*est_pose) @ self.T_base_upper
@@ -88,7 +85,7 @@ class Eyes:
             ``(depth_m, [(x, y) world metres of each detection])``.
         """
         low = self.cfg.cameras.lower
-        rgb, depth = render(scene.client, scene.robot.T_world_link("lower_camera_link"), low, ground=scene.ground)
+        rgb, depth = scene.render_camera("lower_camera_link", low)
         if perturb is not None:
             rgb, depth = perturb(rgb, depth)
         T_world_lower_est = se3_from_se2(*est_pose) @ self.T_base_lower
@@ -104,15 +101,10 @@ class Eyes:
             lower: also render the lower camera (for the CNN; otherwise the pipeline gets an empty
                 image it does not read, the result holds None, and the run costs a tenth less).
         """
-        robot = scene.robot
-        upper_rgb, upper_depth = render(
-            scene.client, robot.T_world_link("upper_camera_link"), self.cfg.cameras.upper, ground=scene.ground
-        )
+        upper_rgb, upper_depth = scene.render_camera("upper_camera_link", self.cfg.cameras.upper)
         low = self.cfg.cameras.lower
         if lower:
-            lower_rgb, lower_depth = render(
-                scene.client, robot.T_world_link("lower_camera_link"), low, ground=scene.ground
-            )
+            lower_rgb, lower_depth = scene.render_camera("lower_camera_link", low)
         else:
             lower_rgb = np.zeros((low.height_px, low.width_px, 3), np.uint8)
             lower_depth = np.full((low.height_px, low.width_px), np.float32(low.far_m))

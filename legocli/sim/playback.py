@@ -14,7 +14,6 @@ import pybullet as pb
 from legocli.config import Config
 from legocli.geometry.transforms import matrix_to_quat, quat_multiply, quat_rotate
 from legocli.sim.bodies import com_to_link
-from legocli.sim.camera import render
 from legocli.sim.scene import Scene
 from legocli.trace.state import KinematicState
 
@@ -220,8 +219,7 @@ class KinematicPlayer:
             for body, pos, orn in zip(self.scene.brick_bodies, bp.tolist(), bq.tolist(), strict=True):
                 pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
         if self.view != "follow":
-            T_world_camera = robot.T_world_link(f"{self.view}_camera_link")
-            return render(c, T_world_camera, getattr(self._cameras, self.view))[0]
+            return self.scene.render_camera(f"{self.view}_camera_link", getattr(self._cameras, self.view))[0]
         distance, pitch, yaw = self._camera
         target = [float(state.base_position_m[0]), float(state.base_position_m[1]), 0.6]
         view = pb.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2, physicsClientId=c)

@@ -14,8 +14,9 @@ import numpy as np
 import pybullet as pb
 
 from legocli.catalog import brick
-from legocli.config import BRICK_URDF_DIR, ROBOT_URDF, Config
+from legocli.config import BRICK_URDF_DIR, ROBOT_URDF, CameraConfig, Config
 from legocli.sim.bodies import T_world_frame, com_to_link, frame_pose
+from legocli.sim.camera import render
 from legocli.sim.robot import SimRobot
 from legocli.sim.sleeper import BrickSleeper
 
@@ -148,6 +149,11 @@ class Scene:
                 sleeper.update(n)
             else:  # short steps asked for: nothing to decide until long ones are
                 sleeper.skip(n)
+
+    def render_camera(self, link_name: str, camera: CameraConfig) -> tuple[np.ndarray, np.ndarray]:
+        """RGB and metric depth of one of the robot's camera links (``sim.camera.render``), the ground
+        drawn as its plane rather than rasterised."""
+        return render(self.client, self.robot.T_world_link(link_name), camera, ground=self.ground)
 
     def track_grip(self, grasp) -> None:
         """Let long steps be taken while ``grasp`` (the simulator's grip, with ``held``) carries a
