@@ -44,9 +44,6 @@ INJECTOR_API = frozenset({"wrap_pose_sensor", "perturb_image", "on_control_step"
 ALLOWED: dict[tuple[str, str], str] = {
     ("mission/rig.py", "brick_bodies"): "builds the simulator's grip over the bricks (the world's side)",
     ("mission/rig.py", "grasp"): "wires the simulator's grip into the loop and the faults",
-    ("mission/look.py", "T_world_link"): "the simulated camera renders from where it truly is; pixels are "
-    "placed with the estimated pose",
-    ("mission/look.py", "client"): "rendering the simulated camera",
     ("mission/handler.py", "true_base_pose"): "AreaVisit.true_pose: recorded for scoring, never read back",
     ("mission/handler.py", "brick_states"): "BrickTask.truth_when_seen: recorded for scoring, never read back",
     ("mission/episode.py", "brick_states"): "the bricks' final poses, for the score after the mission",
