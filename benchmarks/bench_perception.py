@@ -7,8 +7,9 @@ Usage: ``python benchmarks/bench_perception.py [--repeats 5] [--seed 0] [--assig
 Runs one ``legocli run`` (defaults: assignment 3, seed 0, trace on) in this process, with the
 mission's camera renders and perception calls wrapped:
 
-* every render (``mission.look.render``) is repeated ``--repeats`` times where the mission calls
-  it (the scene is the mission's at that moment; rendering changes nothing in it);
+* every render (``sim.scene.render``, which ``Scene.render_camera`` calls) is repeated
+  ``--repeats`` times where the mission calls it (the scene is the mission's at that moment;
+  rendering changes nothing in it);
 * every perception call (``perceive`` and ``locate`` of the looks, the drop check, the landmark
   relocalization) has its inputs kept, and is timed ``--repeats`` times after the run.
 
@@ -29,6 +30,7 @@ from functools import partial
 import legocli.mission.look as look
 import legocli.mission.relocalize as relocalize
 import legocli.mission.search as search
+import legocli.sim.scene as scene
 
 RENDERS: dict[str, list[float]] = defaultdict(list)
 """Camera name -> median CPU seconds of each of its renders."""
@@ -70,7 +72,7 @@ def main() -> None:
     parser.add_argument("--assignment", type=int, default=3)
     args = parser.parse_args()
 
-    look.render = _wrap_render(look.render, args.repeats)
+    scene.render = _wrap_render(scene.render, args.repeats)
     look.perceive = _wrap_call("perceive", look.perceive)
     look.locate = _wrap_call("locate", look.locate)
     search.check_drop = _wrap_call("check_drop", search.check_drop)
