@@ -36,6 +36,15 @@ RENDERS: dict[str, list[float]] = defaultdict(list)
 """Camera name -> median CPU seconds of each of its renders."""
 CALLS: dict[str, list[tuple]] = defaultdict(list)
 """Perception function name -> the (function, args, kwargs) of each call."""
+WRAPPED_RENDER = (scene, "render")
+"""Where the mission's renders are looked up (module, name)."""
+WRAPPED_CALLS = (
+    (look, "perceive"),
+    (look, "locate"),
+    (search, "check_drop"),
+    (relocalize, "relocalize_from_boxes"),
+)
+"""Where the mission looks up the perception calls that are kept and timed (module, name)."""
 
 
 def _median_cpu_s(fn, repeats: int) -> tuple[float, object]:
@@ -72,11 +81,10 @@ def main() -> None:
     parser.add_argument("--assignment", type=int, default=3)
     args = parser.parse_args()
 
-    scene.render = _wrap_render(scene.render, args.repeats)
-    look.perceive = _wrap_call("perceive", look.perceive)
-    look.locate = _wrap_call("locate", look.locate)
-    search.check_drop = _wrap_call("check_drop", search.check_drop)
-    relocalize.relocalize_from_boxes = _wrap_call("relocalize_from_boxes", relocalize.relocalize_from_boxes)
+    module, name = WRAPPED_RENDER
+    setattr(module, name, _wrap_render(getattr(module, name), args.repeats))
+    for module, name in WRAPPED_CALLS:
+        setattr(module, name, _wrap_call(name, getattr(module, name)))
 
     from legocli.cli import cli
 
