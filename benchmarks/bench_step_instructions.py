@@ -1,6 +1,6 @@
 """Instructions per physics step, counted by valgrind's callgrind: a yardstick the machine's load does not move.
 
-Usage: python benchmarks/bench_step_instructions.py [--steps 1500] [--variants robot bricks static]
+Usage: python benchmarks/bench_step_instructions.py [--steps 1500] [--variants robot bricks static baskets stored]
 
 On a shared machine a physics step's wall or CPU time moves by 10-40 % from one minute to the next
 (the reference's bare step has cost 60 µs and 109 µs on the same day), which hides any change
@@ -14,7 +14,11 @@ gentle curve, its arm in the carry pose. Variants:
 * ``robot``: no bricks;
 * ``bricks``: the default world's bricks (seed 0), settled and asleep, as the sleeper leaves them;
 * ``static``: the same bricks made static (mass 0): the floor of what taking sleeping bricks out of
-  the physics could save.
+  the physics could save;
+* ``baskets``: the same bricks dropped into the baskets of their classes (side by side where two
+  share one), settled and asleep, as at the end of a run before :mod:`legocli.sim.freezer`;
+* ``stored``: the same, each then handed to the scene's ``BasketFreezer`` as the sleeper does
+  when it falls asleep (made static when inside its basket).
 
 Needs valgrind (Debian's package ``valgrind``); each variant takes about a minute.
 """
@@ -29,7 +33,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-VARIANTS = ("robot", "bricks", "static")
+VARIANTS = ("robot", "bricks", "static", "baskets", "stored")
 SETTLE_STEPS = 360
 """Physics steps the bricks settle for (awake) before they are put to sleep; not measured apart."""
 LEAD_STEPS = 60
@@ -51,6 +55,8 @@ def scene_steps(variant: str, steps: int) -> None:
     path = MAPS_DIR / "assignment3.txt"
     map_spec = load_map(path)
     bricks = [] if variant == "robot" else generate_world(3, 0, map_spec, path.read_text(), cfg).bricks
+    if variant in ("baskets", "stored"):
+        bricks = _in_baskets(bricks, map_spec.baskets_xy)
     with Scene(cfg, bricks) as scene:
         scene.add_baskets(map_spec.baskets_xy)
         robot = scene.add_robot(*map_spec.start_xy, cfg.base.start_yaw_rad)
@@ -62,9 +68,23 @@ def scene_steps(variant: str, steps: int) -> None:
             pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=c)
             if variant == "static":
                 pb.changeDynamics(body, -1, mass=0.0, physicsClientId=c)
+            if variant == "stored":
+                scene.sleeper.freezer.settled(body, pb.getBasePositionAndOrientation(body, physicsClientId=c))
         robot.set_wheel_speeds(4.0, 3.5)  # rad/s: ~0.23 m/s on a wide curve
         for _ in range(LEAD_STEPS + steps):
             pb.stepSimulation(physicsClientId=c)
+
+
+def _in_baskets(bricks, baskets_xy) -> list:
+    """The bricks moved to just above the middle of their classes' baskets, 6 cm apart where two share one."""
+    import dataclasses
+
+    out, count = [], {}
+    for b in bricks:
+        x, y = baskets_xy[b.brick_class]
+        k = count[b.brick_class] = count.get(b.brick_class, -1) + 1
+        out.append(dataclasses.replace(b, position_m=(x + 0.06 * k, y, 0.04)))
+    return out
 
 
 def instructions(variant: str, steps: int) -> int:

@@ -17,6 +17,7 @@ from legocli.catalog import brick
 from legocli.config import BRICK_URDF_DIR, ROBOT_URDF, CameraConfig, Config
 from legocli.sim.bodies import T_world_frame, com_to_link, frame_pose
 from legocli.sim.camera import render
+from legocli.sim.freezer import BasketFreezer
 from legocli.sim.robot import SimRobot
 from legocli.sim.sleeper import BrickSleeper
 
@@ -113,7 +114,10 @@ class Scene:
         """Static open boxes at the basket positions (index = brick class)."""
         from legocli.sim.baskets import add_basket
 
-        self.baskets = [add_basket(self.client, x, y, self.cfg.baskets) for x, y in baskets_xy]
+        b = self.cfg.baskets
+        self.baskets = [add_basket(self.client, x, y, b) for x, y in baskets_xy]
+        if self.sleeper is not None:
+            self.sleeper.freezer = BasketFreezer(self.client, baskets_xy, b.inner_size_m / 2.0, b.wall_height_m)
         return self.baskets
 
     def add_robot(self, x_m: float, y_m: float, yaw_rad: float) -> SimRobot:

@@ -34,6 +34,8 @@ from collections.abc import Callable
 
 import pybullet as pb
 
+from legocli.sim.freezer import BasketFreezer
+
 REST_SHIFT_M = 0.001
 """A brick at rest stays this near the pose it came to rest at (centre of mass), m."""
 REST_TURN_RAD = math.radians(1.0)
@@ -82,6 +84,8 @@ class BrickSleeper:
         self.held: Callable[[], int | None] | None = None
         """The brick the gripper carries, if any (the simulator's grip): long steps are taken while
         it is awake, every other brick asleep."""
+        self.freezer: BasketFreezer | None = None
+        """Makes the bricks that fall asleep in a basket static (:mod:`legocli.sim.freezer`), when set."""
         self.sleeps = 0
         """How many times a brick was sent to sleep."""
         self.wakes = 0
@@ -141,6 +145,8 @@ class BrickSleeper:
             if dozing is not None and pose == dozing[0]:
                 asleep[body] = pose  # not integrated since the last update: asleep
                 self._changes += 1
+                if self.freezer is not None:
+                    self.freezer.settled(body, pose)
                 continue
             if dozing is not None and dozing[1] and _near(pose, self._anchor[body]):
                 # Integrated once more after it was sent to sleep (see _sleep): sending it again would
@@ -202,6 +208,8 @@ class BrickSleeper:
 
     def wake(self, body: int) -> None:
         """Wake ``body`` (moved by hand: a fault's nudge); an awake body is left as it is."""
+        if self.freezer is not None:
+            self.freezer.thaw(body)
         pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.client)
         if body in self._asleep:
             self._woken(body, pb.getBasePositionAndOrientation(body, physicsClientId=self.client))
