@@ -74,6 +74,14 @@ class BrickSamples:
         return np.ascontiguousarray(both[:, 0]), np.ascontiguousarray(both[:, 1])
 
     @cached_property
+    def hit_and_missed_xy_rows_m(self) -> np.ndarray:
+        """(2, N + M) world x and y of ``xy_m`` then ``missed_xy_m`` as rows, for lookups done on both
+        coordinates at once."""
+        rows = np.stack(self.hit_and_missed_xy_m)
+        rows.setflags(write=False)
+        return rows
+
+    @cached_property
     def _memo(self) -> dict:
         return {}
 
@@ -143,29 +151,54 @@ def huber(residual: np.ndarray) -> np.ndarray:
     return np.where(residual < HUBER_K, residual**2, 2.0 * HUBER_K * residual - HUBER_K**2)
 
 
-def _height_bounds(placement: Placement, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The placed template's lowest and highest plausible heights at world points (0 off its grid)."""
+def _height_bounds(placement: Placement, xy_m: np.ndarray, n_high: int) -> tuple[np.ndarray, np.ndarray]:
+    """The placed template's lowest and highest plausible heights at world points (0 off its grid).
+
+    Args:
+        placement: the template on the floor.
+        xy_m: (2, K) world x and y of the points as rows, metres.
+        n_high: the highest heights are looked up for the first ``n_high`` points only.
+
+    Returns:
+        (K,) lowest and (n_high,) highest heights, metres.
+    """
     heights = placement.template.heights
     c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
-    dx = x_m - placement.centre_xy_m[0]
-    dy = y_m - placement.centre_xy_m[1]
     n_u, n_v = heights.top_m.shape
-    iu = np.rint((dx * c + dy * s - heights.origin_uv_m[0]) / CELL_M).astype(np.int64)
-    iv = np.rint((-dx * s + dy * c - heights.origin_uv_m[1]) / CELL_M).astype(np.int64)
-    # Off the grid is the zero border (np.minimum/np.maximum: np.clip's overhead is 4x theirs here).
-    flat = (np.minimum(np.maximum(iu, -1), n_u) + 1) * (n_v + 2) + (np.minimum(np.maximum(iv, -1), n_v) + 1)
+    # u and v as two rows of one array, each row the same rounded operations as on its own
+    # (dx * c + dy * s and -dx * s + dy * c): half the calls, in place.
+    d = xy_m - np.array(placement.centre_xy_m)[:, None]
+    uv = d[0] * np.array([[c], [-s]])
+    uv += d[1] * np.array([[s], [c]])
+    uv -= np.asarray(heights.origin_uv_m)[:, None]
+    uv /= CELL_M
+    np.rint(uv, out=uv)
+    # Cell index + 1 (exact: whole numbers), clipped into the zero border [0, n + 1]. Any index in
+    # the border reads 0, so where it clips (and NaN, which np.fmax sends to 0) does not matter.
+    uv += 1.0
+    np.fmax(uv, 0.0, out=uv)
+    np.fmin(uv, np.array([[n_u + 1.0], [n_v + 1.0]]), out=uv)
+    uv[0] *= n_v + 2
+    flat = (uv[0] + uv[1]).astype(np.int64)
     low, high = heights.bordered_bounds
-    return low.take(flat), high.take(flat)
+    return low.take(flat), high.take(flat[:n_high])
 
 
 def surface_chi2(placement: Placement, samples: BrickSamples) -> float:
     """Misfit of the measured points and floor rays to a placed template's surface, dimensionless."""
     n = samples.xy_m.shape[0]
-    low, high = _height_bounds(placement, *samples.hit_and_missed_xy_m)
-    residual = np.maximum(np.maximum(low[:n] - samples.height_m, samples.height_m - high[:n]), 0.0)
-    loss = float(huber(residual / SURFACE_SIGMA_M).sum())
+    low, high = _height_bounds(placement, samples.hit_and_missed_xy_rows_m, n)
+    # The residuals of the points, then of the floor rays (their lowest height), in ``low``'s place:
+    # one Huber call for both; their losses are still summed apart, as the sums' order matters.
+    residual, hit = low, low[:n]
+    np.subtract(hit, samples.height_m, out=hit)
+    np.maximum(hit, samples.height_m - high, out=hit)
+    np.maximum(hit, 0.0, out=hit)
+    residual /= SURFACE_SIGMA_M
+    loss_each = huber(residual)
+    loss = float(loss_each[:n].sum())
     if samples.missed_xy_m.shape[0]:
-        loss += float(huber(low[n:] / SURFACE_SIGMA_M).sum())
+        loss += float(loss_each[n:].sum())
     return loss * samples.spacing_m**2 / CORRELATION_AREA_M2
 
 
