@@ -131,7 +131,12 @@ def perceive(
     check_classifier(mode)
     vision = cfg.vision
     upper_model = CameraModel.from_config(cfg.cameras.upper)
-    detections = detect_bricks(images.upper_rgb, images.upper_depth_m, upper_model, poses.T_world_upper, vision)
+    # The upper image's world points, back-projected once for the detector and the CNN's top view.
+    upper_points = upper_model.backproject(np.asarray(images.upper_depth_m, dtype=np.float64), poses.T_world_upper)
+    upper_points.setflags(write=False)
+    detections = detect_bricks(
+        images.upper_rgb, images.upper_depth_m, upper_model, poses.T_world_upper, vision, upper_points
+    )
     geometry = [classify_geometry(d) for d in detections]
     scores = np.array([g.scores for g in geometry]).reshape(-1, NUM_CLASSES)
     cnn_probabilities = None
@@ -140,7 +145,12 @@ def perceive(
             raise ValueError(f"classifier {mode!r}: perceive needs the CNN (see load_models)")
         lower_model = CameraModel.from_config(cfg.cameras.lower)
         top = CameraView.from_images(
-            images.upper_rgb, images.upper_depth_m, upper_model, poses.T_world_upper, vision.gray_threshold
+            images.upper_rgb,
+            images.upper_depth_m,
+            upper_model,
+            poses.T_world_upper,
+            vision.gray_threshold,
+            points_world=upper_points,
         )
         side = CameraView.from_images(
             images.lower_rgb, images.lower_depth_m, lower_model, poses.T_world_lower, vision.gray_threshold

@@ -102,6 +102,7 @@ class CameraView:
         camera_model: CameraModel,
         T_world_camera: np.ndarray,
         gray_threshold: int = GRAY_THRESHOLD,
+        points_world: np.ndarray | None = None,
     ) -> CameraView:
         """Heights of an RGB-D image: back-projected depth minus the floor (median of dark pixels).
 
@@ -111,8 +112,12 @@ class CameraView:
             camera_model: the camera's intrinsics.
             T_world_camera: 4x4 pose of the optical frame in the world.
             gray_threshold: gray level (0-255) below which a pixel may be floor.
+            points_world: ``camera_model.backproject(depth_m, T_world_camera)`` if the caller has
+                it already (it is made here otherwise).
         """
-        points = camera_model.backproject(np.asarray(depth_m, dtype=np.float64), T_world_camera)
+        points = points_world
+        if points is None:
+            points = camera_model.backproject(np.asarray(depth_m, dtype=np.float64), T_world_camera)
         floor = ~threshold(rgb, gray_threshold) & np.isfinite(depth_m)
         floor_z_m = estimate_floor_z(points, floor, default_z_m=0.0)
         height = np.nan_to_num(points[..., 2] - floor_z_m, nan=0.0).astype(np.float32)

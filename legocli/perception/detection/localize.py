@@ -272,6 +272,7 @@ def detect_bricks(
     camera_model: CameraModel,
     T_world_camera: np.ndarray,
     vision_cfg: VisionConfig,
+    points_world: np.ndarray | None = None,
 ) -> list[Detection]:
     """Find and measure the bricks in one RGB-D top view.
 
@@ -281,12 +282,14 @@ def detect_bricks(
         camera_model: the camera's intrinsics.
         T_world_camera: 4x4 pose of the camera's optical frame in the world.
         vision_cfg: gray threshold, minimum blob area and minimum height above the floor.
+        points_world: ``camera_model.backproject(depth_m, T_world_camera)`` if the caller has
+            it already (it is made here otherwise).
 
     Returns:
         One :class:`Detection` per brick, in a deterministic order (top-most blob first).
     """
     depth = np.asarray(depth_m, dtype=np.float64)
-    points = camera_model.backproject(depth, T_world_camera)
+    points = camera_model.backproject(depth, T_world_camera) if points_world is None else points_world
     bright = threshold(rgb, vision_cfg.gray_threshold)
     floor_z = estimate_floor_z(points, ~bright & np.isfinite(depth))
     height = points[..., 2] - floor_z
