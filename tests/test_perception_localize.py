@@ -13,6 +13,7 @@ from perception_synth import PlacedBrick, render, upper_camera_pose
 from legocli.catalog import BRICKS, brick
 from legocli.config import CamerasConfig, VisionConfig
 from legocli.perception import CameraModel, detect_bricks
+from legocli.perception.detection.localize import _percentiles
 
 MODEL = CameraModel.from_config(CamerasConfig().upper)
 VISION = VisionConfig()
@@ -145,3 +146,13 @@ def test_touching_bricks_are_split(layout):
     dets = detect_bricks(rgb, depth, MODEL, T, VISION)
     assert len(dets) == len(bricks)
     assert max(_match(dets, bricks)) < 0.002
+
+
+def test_percentiles_are_numpys_to_the_bit():
+    rng = np.random.default_rng(0)
+    for n in [1, 2, 3, 7, 10, 11, 40, 101]:
+        for values in (rng.normal(size=n), np.round(rng.random(n), 2), np.full(n, 0.03)):
+            q = (10.0, 90.0, float(rng.integers(0, 101)))
+            assert np.array_equal(np.percentile(values, q), _percentiles(values, q))
+    with_nan = np.array([0.01, np.nan, 0.02])
+    assert all(math.isnan(p) for p in _percentiles(with_nan, (10.0, 90.0)))

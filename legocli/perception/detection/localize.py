@@ -23,6 +23,7 @@ one of them explains it (:func:`legocli.perception.fitting.hypotheses.fits_a_fre
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import cv2
@@ -126,6 +127,27 @@ def estimate_floor_z(points_world: np.ndarray, floor_mask: np.ndarray, default_z
     return float(np.median(z)) if z.size else default_z_m
 
 
+def _percentiles(values: np.ndarray, q: tuple[float, ...]) -> tuple[float, ...]:
+    """``np.percentile(values, q)`` of a small 1-D array, to the bit, without its set-up (4 us, not 80).
+
+    The same computation as numpy's default (linear) method: the virtual index ``(n - 1) * q / 100``
+    between two sorted values, their interpolation from the nearer one, and NaN if any value is NaN.
+    """
+    ordered = np.sort(values)
+    n = ordered.shape[0]
+    if np.isnan(ordered[-1]):  # NaN sorts last
+        return tuple(math.nan for _ in q)
+    out = []
+    for percent in q:
+        virtual = (n - 1) * (percent / 100)
+        i = math.floor(virtual)
+        gamma = virtual - i
+        below, above = float(ordered[i]), float(ordered[min(i + 1, n - 1)])
+        step = above - below
+        out.append(above - step * (1 - gamma) if gamma >= 0.5 else below + step * gamma)
+    return tuple(out)
+
+
 def _profile(along: np.ndarray, height: np.ndarray, half_length_m: float) -> HeightProfile:
     """Low/high percentile heights in bins of :data:`PROFILE_BIN_M` centred on the footprint centre."""
     n_half = max(1, int(round(half_length_m / PROFILE_BIN_M)))
@@ -137,9 +159,9 @@ def _profile(along: np.ndarray, height: np.ndarray, half_length_m: float) -> Hei
         if h.size == 0:
             continue
         positions.append(float((edges[k] + edges[k + 1]) / 2))
-        low, high = np.percentile(h, (LOW_PERCENTILE, HIGH_PERCENTILE))  # one call: half the overhead
-        lows.append(float(low))
-        highs.append(float(high))
+        low, high = _percentiles(h, (LOW_PERCENTILE, HIGH_PERCENTILE))
+        lows.append(low)
+        highs.append(high)
         counts.append(int(h.size))
     return HeightProfile(tuple(positions), tuple(lows), tuple(highs), tuple(counts))
 
