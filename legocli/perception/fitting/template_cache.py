@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import platform
 import sys
@@ -26,8 +27,9 @@ import numpy as np
 from legocli.catalog import BRICKS
 from legocli.perception.fitting.templates import HeightMap, Template, build_all_templates
 
-FORMAT = 1
-"""Version of the file's layout."""
+FORMAT = 2
+"""Version of the file's layout (2: every template's arrays in one ``values`` array, read at once;
+1 had one array each, and reading its 216 members took longer than inflating them all)."""
 _ARRAYS = ("R_frame_brick", "t_frame_brick_m", "top_m", "low_m", "high_m", "triangles_m")
 _PACKAGE = Path(__file__).resolve().parents[2]
 
@@ -52,11 +54,14 @@ def cache_key() -> str:
 
 
 def _to_arrays(templates) -> dict[str, np.ndarray]:
-    arrays, meta = {}, []
-    for i, t in enumerate(templates):
+    chunks, meta, offset = [], [], 0
+    for t in templates:
+        where = {}
         for name in _ARRAYS:
-            value = getattr(t.heights, name) if name in ("top_m", "low_m", "high_m") else getattr(t, name)
-            arrays[f"{i}.{name}"] = value
+            value = np.asarray(getattr(t.heights, name) if name in ("top_m", "low_m", "high_m") else getattr(t, name))
+            chunks.append(value.astype(np.float64, copy=False).ravel())
+            where[name] = [offset, list(value.shape)]
+            offset += value.size
         meta.append(
             {
                 "brick": t.brick.index,
@@ -67,16 +72,22 @@ def _to_arrays(templates) -> dict[str, np.ndarray]:
                 "spans_m": [[axis, sign, [list(s) for s in spans]] for (axis, sign), spans in t.spans_m.items()],
                 "flags": [t.rectangular, t.turn_symmetric],
                 "origin_uv_m": list(t.heights.origin_uv_m),
+                "arrays": where,
             }
         )
-    arrays["meta"] = np.array(json.dumps(meta))  # floats as repr: read back exactly
-    return arrays
+    # The meta's floats are written as repr, so read back exactly; the arrays' values are float64 already.
+    return {"meta": np.array(json.dumps(meta)), "values": np.concatenate(chunks)}
 
 
 def _from_arrays(data) -> tuple[Template, ...]:
+    values = data["values"]
+    values.setflags(write=False)  # the templates' arrays are views of it: shared, never written
     out = []
-    for i, m in enumerate(json.loads(str(data["meta"]))):
-        a = {name: data[f"{i}.{name}"] for name in _ARRAYS}
+    for m in json.loads(str(data["meta"])):
+        a = {
+            name: values[start : start + math.prod(shape)].reshape(shape)
+            for name, (start, shape) in m["arrays"].items()
+        }
         spans = {(axis, sign): tuple(tuple(s) for s in spans) for axis, sign, spans in m["spans_m"]}
         out.append(
             Template(
