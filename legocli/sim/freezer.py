@@ -1,9 +1,11 @@
 """Bricks asleep in a basket made static: stored for good, they leave the physics' work.
 
-A sleeping body is not integrated, but Bullet still tests its contacts every step: measured with
-callgrind (``benchmarks/bench_step_instructions.py --variants robot baskets baskets-static``), the
-default world's 12 bricks asleep in their baskets add about a fifth to every step of the robot
-driving, and none once they are static (mass 0: the pairs of two static bodies are not tested).
+A sleeping body is not integrated, but Bullet still keeps its pairs: measured with callgrind
+(``benchmarks/bench_step_instructions.py --variants robot baskets stored``), the default world's 12
+bricks asleep in their baskets added about a fifth to every step of the robot driving while the
+ground and the baskets were awake (every brick tested against them), and 3.7 % since they sleep too
+(:func:`legocli.sim.sleeper.sleep_static`; the sleeping bricks' pairs among themselves), none once
+they are static (mass 0: the pairs of two static bodies are not even listed).
 Nothing of the mission ever touches a stored brick again (no pick reaches into a basket, and the
 faults nudge only bricks outside them), so a brick that has come to rest inside a basket's walls is
 made static as it falls asleep; a brick dropped later lands on it as on one asleep, which the

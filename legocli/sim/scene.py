@@ -19,7 +19,7 @@ from legocli.sim.bodies import T_world_frame, com_to_link, frame_pose
 from legocli.sim.camera import render
 from legocli.sim.freezer import BasketFreezer
 from legocli.sim.robot import SimRobot
-from legocli.sim.sleeper import BrickSleeper
+from legocli.sim.sleeper import BrickSleeper, sleep_static
 
 GROUND_RGBA = (0.0, 0.0, 0.0, 1.0)
 """The floor is black so bricks stand out (report ch. 5.1)."""
@@ -76,6 +76,7 @@ class Scene:
         )
         self.ground = pb.createMultiBody(0, plane_col, plane_vis, physicsClientId=c)
         pb.changeDynamics(self.ground, -1, lateralFriction=1.0, physicsClientId=c)
+        sleep_static(c, self.ground)
         self.brick_bodies: list[int] = []
         self._brick_T_com_link: list[np.ndarray] = []
         self.brick_classes: list[int] = []
@@ -116,6 +117,8 @@ class Scene:
 
         b = self.cfg.baskets
         self.baskets = [add_basket(self.client, x, y, b) for x, y in baskets_xy]
+        for basket in self.baskets:
+            sleep_static(self.client, basket)
         if self.sleeper is not None:
             self.sleeper.freezer = BasketFreezer(self.client, baskets_xy, b.inner_size_m / 2.0, b.wall_height_m)
         return self.baskets

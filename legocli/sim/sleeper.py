@@ -52,6 +52,22 @@ candidates to read while it stays within this of there: sleeping bricks do not m
 ones in reach are found among a few, not among every brick, each control step."""
 
 
+def sleep_static(client: int, body: int) -> None:
+    """Put a static body (the ground, a basket) to sleep for good, so that Bullet stops testing its
+    contacts with sleeping bricks.
+
+    Bullet skips the narrow phase of a pair only when neither body is active, and a static multibody
+    counts as active unless it sleeps: every brick asleep on the ground or in a basket was tested
+    against it every step (callgrind, ``benchmarks/bench_step_instructions.py``: the default world's
+    12 bricks asleep on the floor added 13.5 % to a step of the robot driving, 3.4 % once the ground
+    and the baskets sleep). A static body never moves, so nothing is lost: a pair with an awake body
+    (the robot, a falling brick) is tested as before, and nothing wakes a static body again.
+    """
+    # Sleeping needs to be allowed first: Bullet wakes a body that may not sleep at its next step.
+    pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
+    pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_SLEEP, physicsClientId=client)
+
+
 class BrickSleeper:
     """Puts resting bricks to sleep and tracks which still sleep (see the module docstring).
 
