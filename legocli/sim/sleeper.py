@@ -59,7 +59,7 @@ def sleep_static(client: int, body: int) -> None:
     Bullet skips the narrow phase of a pair only when neither body is active, and a static multibody
     counts as active unless it sleeps: every brick asleep on the ground or in a basket was tested
     against it every step (callgrind, ``benchmarks/bench_step_instructions.py``: the default world's
-    12 bricks asleep on the floor added 13.5 % to a step of the robot driving, 3.4 % once the ground
+    12 bricks asleep on the floor added 13.5 % to a step of the robot driving, 3.9 % once the ground
     and the baskets sleep). A static body never moves, so nothing is lost: a pair with an awake body
     (the robot, a falling brick) is tested as before, and nothing wakes a static body again.
     """
