@@ -81,7 +81,20 @@ def fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
         The refined placement, or ``placement`` unchanged when fewer than two sides have samples
         on both sides of them.
     """
-    return samples.memoized(("fit_placement", placement), lambda: _fit_placement(placement, samples))
+    # Templates of one outline (an upside-down X1_Y2_Z1, X1_Y2_Z2 and twin fillet: about one fit in
+    # six) get the same fit from the same start, so the fit is remembered by outline, not template.
+    key = ("fit_placement", _outline(placement.template), placement.centre_xy_m, placement.yaw_rad)
+    fitted = samples.memoized(key, lambda: _fit_placement(placement, samples))
+    if fitted.template is placement.template:
+        return fitted
+    return dataclasses.replace(fitted, template=placement.template)
+
+
+@cache
+def _outline(template) -> tuple:
+    """All that :func:`_fit_placement` reads of a template: its box, the spans of its sides (in their
+    order, as they are searched) and whether its walls reach the floor."""
+    return (template.size_long_m, template.size_short_m, tuple(template.spans_m.items()), template.walls_reach_floor)
 
 
 def _fit_placement(placement: Placement, samples: BrickSamples) -> Placement:
