@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from functools import cache
 
 import numpy as np
 
@@ -34,6 +35,9 @@ SEARCH_START_M = 0.0003
 """First step of the placement search along u and v, metres (and its angle over the box's half length)."""
 SEARCH_END_M = 0.000015
 """The search stops when its step is below this, metres."""
+BOX_MARGIN_M = 0.001
+"""Rays that pass farther than this from a placed mesh's bounding box are not intersected with its
+triangles, metres: far more than the rounding of the intersection test, so they would miss anyway."""
 
 
 def _world_triangles(placement: Placement, floor_z_m: float) -> np.ndarray:
@@ -58,6 +62,31 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+@cache
+def _mesh_box(template) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest corner of a template's mesh in the template frame, widened by :data:`BOX_MARGIN_M`."""
+    vertices = template.triangles_m.reshape(-1, 3)
+    return vertices.min(axis=0) - BOX_MARGIN_M, vertices.max(axis=0) + BOX_MARGIN_M
+
+
+def _rays_near(placement: Placement, samples: BrickSamples) -> np.ndarray:
+    """Indices of the samples' rays that pass through the placed mesh's widened box (the others
+    cannot meet the brick): a slab test in the template frame, keeping a ray where it is undecided."""
+    lo, hi = _mesh_box(placement.template)
+    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    # World to template frame; its rounding does not matter, the box is widened by far more.
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    origin = (samples.ray_origin_m - np.array([*placement.centre_xy_m, samples.floor_z_m])) @ R
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inverse = np.divide(1.0, samples.ray_directions @ R)
+        to_lo = (lo - origin) * inverse
+        to_hi = (hi - origin) * inverse
+    # Where a ray enters and leaves each slab; NaN (a ray along a slab's face) constrains nothing.
+    enter = np.fmax.reduce(np.minimum(to_lo, to_hi), axis=1)
+    leave = np.fmin.reduce(np.maximum(to_lo, to_hi), axis=1)
+    return np.flatnonzero(~(leave < np.maximum(enter, 0.0)))
+
+
 def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
     """Height above the floor where each of the samples' rays first meets the placed brick (0: floor).
 
@@ -79,16 +108,19 @@ def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
     e1, e2, normal = e1[facing], e2[facing], normal[facing]
     tvec = origin - tri[facing, 0]
     # Moeller-Trumbore with the per-ray triple products rewritten as dot products of the ray with
-    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product. The (rays x
-    # triangles) arrays are updated in place: fewer temporaries, the same values.
-    det = rays @ normal.T
+    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product. The products
+    # are made for all rays and only then cut to the rays near the brick (about half of them): a
+    # product of fewer rows can round an element differently (BLAS kernels differ at tile edges).
+    # The (rays x triangles) arrays are updated in place: fewer temporaries, the same values.
+    near = _rays_near(placement, samples)
+    det = (rays @ normal.T).take(near, axis=0)
     np.negative(det, out=det)
     qvec = _cross(tvec, e1)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = np.divide(1.0, det)
-        u = rays @ _cross(e2, tvec).T
+        u = (rays @ _cross(e2, tvec).T).take(near, axis=0)
         u *= inv
-        v = rays @ qvec.T
+        v = (rays @ qvec.T).take(near, axis=0)
         v *= inv
         lam = (e2 * qvec).sum(axis=1)[None, :] * inv
         hit = np.abs(det) > 1e-15
@@ -99,8 +131,10 @@ def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
         hit &= lam > 0.0
     np.copyto(lam, np.inf, where=~hit)
     lam = lam.min(axis=1)
-    z = origin[2] + lam * rays[:, 2]
-    return np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
+    z = origin[2] + lam * rays[near, 2]
+    heights = np.zeros(rays.shape[0])
+    heights[near] = np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
+    return heights
 
 
 def view_misfit(placement: Placement, samples: BrickSamples) -> float:
