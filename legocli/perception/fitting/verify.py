@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -42,9 +42,18 @@ triangles, metres: far more than the rounding of the intersection test, so they 
 
 def _world_triangles(placement: Placement, floor_z_m: float) -> np.ndarray:
     """(M, 3, 3) triangles of the placed brick's visual mesh in the world, metres."""
-    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    return _turned_triangles(placement.template, placement.yaw_rad) + np.array([*placement.centre_xy_m, floor_z_m])
+
+
+@lru_cache(maxsize=16)
+def _turned_triangles(template, yaw_rad: float) -> np.ndarray:
+    """(M, 3, 3) triangles of a template's mesh turned by ``yaw_rad`` about z: the view search moves
+    a placement along u and v more often than it turns it, so the same turn recurs (5 casts in 6)."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return placement.template.triangles_m @ R.T + np.array([*placement.centre_xy_m, floor_z_m])
+    turned = template.triangles_m @ R.T
+    turned.setflags(write=False)
+    return turned
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -78,13 +87,21 @@ def _rays_near(placement: Placement, samples: BrickSamples) -> np.ndarray:
     R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     origin = (samples.ray_origin_m - np.array([*placement.centre_xy_m, samples.floor_z_m])) @ R
     with np.errstate(divide="ignore", invalid="ignore"):
-        inverse = np.divide(1.0, samples.ray_directions @ R)
-        to_lo = (lo - origin) * inverse
-        to_hi = (hi - origin) * inverse
-    # Where a ray enters and leaves each slab; NaN (a ray along a slab's face) constrains nothing.
-    enter = np.fmax.reduce(np.minimum(to_lo, to_hi), axis=1)
-    leave = np.fmin.reduce(np.maximum(to_lo, to_hi), axis=1)
-    return np.flatnonzero(~(leave < np.maximum(enter, 0.0)))
+        inverse = np.divide(1.0, R.T @ _ray_rows(samples))
+        to_lo = (lo - origin)[:, None] * inverse
+        to_hi = (hi - origin)[:, None] * inverse
+    # Where a ray enters and leaves each slab (rows x, y, z); NaN (a ray along a slab's face)
+    # constrains nothing.
+    first, last = np.minimum(to_lo, to_hi), np.maximum(to_lo, to_hi)
+    enter = np.fmax(np.fmax(first[0], first[1]), first[2])
+    leave = np.fmin(np.fmin(last[0], last[1]), last[2])
+    np.maximum(enter, 0.0, out=enter)
+    return np.flatnonzero(~(leave < enter))
+
+
+def _ray_rows(samples: BrickSamples) -> np.ndarray:
+    """(3, K) the samples' ray directions as rows x, y, z: the slab test's operations run along rows."""
+    return samples.memoized("ray_rows", lambda: np.ascontiguousarray(samples.ray_directions.T))
 
 
 def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
