@@ -15,6 +15,7 @@ height of the brick's nearby top count as outside.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from functools import cache
 
@@ -42,21 +43,30 @@ COARSE = np.arange(-SEARCH_RAD, SEARCH_RAD + COARSE_STEP_RAD / 2, COARSE_STEP_RA
 COARSE.setflags(write=False)
 
 
-def _side_mask(local: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float) -> np.ndarray:
-    """Which points of ``local`` lie within the side's spans and near the side.
+def _side_mask(
+    across: np.ndarray, along: np.ndarray, half: np.ndarray, axis: int, sign: float, spans, spacing_m: float
+) -> np.ndarray:
+    """Which points lie within the side's spans and near the side.
 
-    Span ends at a corner of the box are trimmed by :data:`CORNER_PITCHES` pixels, ends inside
-    the side (where the outline leaves it) by one.
+    ``across`` and ``along`` are the points' template-frame coordinates along the side's axis and
+    along the side. Span ends at a corner of the box are trimmed by :data:`CORNER_PITCHES` pixels,
+    ends inside the side (where the outline leaves it) by one.
     """
-    other = local[:, 1 - axis]
     corner = half[1 - axis] - 1e-4
-    within = np.zeros(local.shape[0], dtype=bool)
+    within = None
     for lo, hi in spans:
         lo_trim = CORNER_PITCHES * spacing_m if lo <= -corner else spacing_m
         hi_trim = CORNER_PITCHES * spacing_m if hi >= corner else spacing_m
         if hi - hi_trim > lo + lo_trim:
-            within |= (other > lo + lo_trim) & (other < hi - hi_trim)
-    return within & (sign * local[:, axis] > half[axis] - NEAR_PITCHES * spacing_m)
+            stretch = (along > lo + lo_trim) & (along < hi - hi_trim)
+            within = stretch if within is None else within | stretch
+    if within is None:
+        return np.zeros(across.shape[0], dtype=bool)
+    # sign * across > limit, without the product: negation is exact, so -x > t is x < -t.
+    limit = half[axis] - NEAR_PITCHES * spacing_m
+    near = across > limit if sign > 0 else across < -limit
+    near &= within
+    return near
 
 
 def _outward(points: np.ndarray, axis: int, sign: float, cos_d: np.ndarray, sin_d: np.ndarray) -> np.ndarray:
@@ -151,9 +161,13 @@ def _bounds(groups: dict, cos_d: np.ndarray, sin_d: np.ndarray) -> dict:
     return out
 
 
-def _by_axis(sides) -> dict:
-    """Per axis: its sides' keys, their points' x and y end to end, and where each side's inside
-    and outside points start (every stretch has points: a side has some of each)."""
+def _by_axis(sides, u: np.ndarray, v: np.ndarray) -> dict:
+    """Per axis: its sides' keys, their points' u and v end to end, and where each side's inside
+    and outside points start (every stretch has points: a side has some of each).
+
+    ``sides`` holds each side's point indices into ``u`` and ``v``; the points' coordinates are
+    gathered into contiguous arrays, which the rotations' products run over faster than strided ones.
+    """
     groups = {}
     for axis in (0, 1):
         keys = [key for key in sides if key[0] == axis]
@@ -161,11 +175,11 @@ def _by_axis(sides) -> dict:
             continue
         starts, at = [], 0
         for key in keys:
-            points, n_inside = sides[key]
+            index, n_inside = sides[key]
             starts += [at, at + n_inside]
-            at += points.shape[0]
-        points = np.concatenate([sides[key][0] for key in keys])
-        groups[axis] = (keys, points[:, 0], points[:, 1], np.array(starts))
+            at += index.shape[0]
+        index = np.concatenate([sides[key][0] for key in keys])
+        groups[axis] = (keys, u[index], v[index], np.array(starts))
     return groups
 
 
@@ -180,14 +194,17 @@ def _worst_slack(bounds: dict, half: np.ndarray) -> np.ndarray:
         if (axis, 1.0) in bounds and (axis, -1.0) in bounds:
             (lo_p, hi_p), (lo_m, hi_m) = bounds[(axis, 1.0)], bounds[(axis, -1.0)]
             slacks += [hi_p + hi_m - 2 * half[axis], 2 * half[axis] - lo_p - lo_m]
-    return np.min(slacks, axis=0)
+    # Minimum is exact in any order: pairwise, without stacking the slacks into one array first.
+    return functools.reduce(np.minimum, slacks)
 
 
 def _choose(worst: np.ndarray) -> tuple[int, int, int]:
     """Index of the middle of the feasible rotations (or of the least broken one), and the feasible range."""
     feasible = np.nonzero(worst >= 0.0)[0]
     if feasible.size:
-        return int(round(np.mean(feasible))), int(feasible[0]), int(feasible[-1])
+        # np.mean of the indices to the bit: their sum is exact in float64, and one division of two
+        # integers is rounded correctly by numpy and by Python alike.
+        return round(int(feasible.sum()) / feasible.size), int(feasible[0]), int(feasible[-1])
     k = int(np.argmax(worst))
     return k, k, k
 
@@ -201,6 +218,14 @@ def _bounding_xy(template, samples: BrickSamples) -> tuple[np.ndarray, np.ndarra
     return x_m, y_m
 
 
+def _local_columns(placement: Placement, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y to template-frame u and v, as two arrays: the operations of
+    :meth:`~legocli.perception.fitting.match.Placement.to_local_xy`, without interleaving the columns."""
+    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    dx, dy = x_m - placement.centre_xy_m[0], y_m - placement.centre_xy_m[1]
+    return dx * c + dy * s, -dx * s + dy * c
+
+
 def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
     """One search of :func:`fit_placement` within :data:`SEARCH_RAD` of the placement's yaw.
 
@@ -212,17 +237,17 @@ def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
     # The brick's points, then the floor rays' that bound it from outside, in the template frame.
     n_inside = samples.xy_m.shape[0]
     x_m, y_m = samples.memoized(("bounding_xy", template.walls_reach_floor), lambda: _bounding_xy(template, samples))
-    local = placement.to_local_xy(x_m, y_m)
-    inside = local[:n_inside]
+    u, v = _local_columns(placement, x_m, y_m)
+    columns = (u, v)
     sides = {}
     for (axis, sign), spans in template.spans_m.items():
-        near = _side_mask(local, half, axis, sign, spans, samples.spacing_m)
+        near = _side_mask(columns[axis], columns[1 - axis], half, axis, sign, spans, samples.spacing_m)
         n_in = int(np.count_nonzero(near[:n_inside]))
         if 0 < n_in < np.count_nonzero(near):
-            sides[(axis, sign)] = (local[near], n_in)
+            sides[(axis, sign)] = (np.flatnonzero(near), n_in)
     if len(sides) < 2:
         return placement
-    groups = _by_axis(sides)
+    groups = _by_axis(sides, u, v)
     _, first, last = _choose(_worst_slack(_bounds(groups, *_rotations(-1, -1)[1:]), half))
     deltas, cos_d, sin_d = _rotations(first, last)
     bounds = _bounds(groups, cos_d, sin_d)
@@ -242,6 +267,7 @@ def _fit_once(placement: Placement, samples: BrickSamples) -> Placement:
         else:
             # No side of this axis is seen (a lying slope's lip is too short): the samples' extent.
             c, s = np.cos(deltas[k : k + 1])[:, None], np.sin(deltas[k : k + 1])[:, None]
+            inside = np.stack([u[:n_inside], v[:n_inside]], axis=-1)
             extent = [_outward(inside, axis, sign, c, s)[0].max() for sign in (1.0, -1.0)]
             centre[axis] = (extent[0] - extent[1]) / 2
     turned = dataclasses.replace(placement, yaw_rad=placement.yaw_rad + float(deltas[k]))
