@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -34,13 +35,25 @@ SEARCH_START_M = 0.0003
 """First step of the placement search along u and v, metres (and its angle over the box's half length)."""
 SEARCH_END_M = 0.000015
 """The search stops when its step is below this, metres."""
+BOX_MARGIN_M = 0.001
+"""Rays that pass farther than this from a placed mesh's bounding box are not intersected with its
+triangles, metres: far more than the rounding of the intersection test, so they would miss anyway."""
 
 
 def _world_triangles(placement: Placement, floor_z_m: float) -> np.ndarray:
     """(M, 3, 3) triangles of the placed brick's visual mesh in the world, metres."""
-    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    return _turned_triangles(placement.template, placement.yaw_rad) + np.array([*placement.centre_xy_m, floor_z_m])
+
+
+@lru_cache(maxsize=16)
+def _turned_triangles(template, yaw_rad: float) -> np.ndarray:
+    """(M, 3, 3) triangles of a template's mesh turned by ``yaw_rad`` about z: the view search moves
+    a placement along u and v more often than it turns it, so the same turn recurs (5 casts in 6)."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return placement.template.triangles_m @ R.T + np.array([*placement.centre_xy_m, floor_z_m])
+    turned = template.triangles_m @ R.T
+    turned.setflags(write=False)
+    return turned
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -56,6 +69,39 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     np.multiply(a0, b1, out=out[:, 2])
     out[:, 2] -= a1 * b0
     return out
+
+
+@cache
+def _mesh_box(template) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest corner of a template's mesh in the template frame, widened by :data:`BOX_MARGIN_M`."""
+    vertices = template.triangles_m.reshape(-1, 3)
+    return vertices.min(axis=0) - BOX_MARGIN_M, vertices.max(axis=0) + BOX_MARGIN_M
+
+
+def _rays_near(placement: Placement, samples: BrickSamples) -> np.ndarray:
+    """Indices of the samples' rays that pass through the placed mesh's widened box (the others
+    cannot meet the brick): a slab test in the template frame, keeping a ray where it is undecided."""
+    lo, hi = _mesh_box(placement.template)
+    c, s = math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)
+    # World to template frame; its rounding does not matter, the box is widened by far more.
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    origin = (samples.ray_origin_m - np.array([*placement.centre_xy_m, samples.floor_z_m])) @ R
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inverse = np.divide(1.0, R.T @ _ray_rows(samples))
+        to_lo = (lo - origin)[:, None] * inverse
+        to_hi = (hi - origin)[:, None] * inverse
+    # Where a ray enters and leaves each slab (rows x, y, z); NaN (a ray along a slab's face)
+    # constrains nothing.
+    first, last = np.minimum(to_lo, to_hi), np.maximum(to_lo, to_hi)
+    enter = np.fmax(np.fmax(first[0], first[1]), first[2])
+    leave = np.fmin(np.fmin(last[0], last[1]), last[2])
+    np.maximum(enter, 0.0, out=enter)
+    return np.flatnonzero(~(leave < enter))
+
+
+def _ray_rows(samples: BrickSamples) -> np.ndarray:
+    """(3, K) the samples' ray directions as rows x, y, z: the slab test's operations run along rows."""
+    return samples.memoized("ray_rows", lambda: np.ascontiguousarray(samples.ray_directions.T))
 
 
 def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
@@ -79,16 +125,19 @@ def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
     e1, e2, normal = e1[facing], e2[facing], normal[facing]
     tvec = origin - tri[facing, 0]
     # Moeller-Trumbore with the per-ray triple products rewritten as dot products of the ray with
-    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product. The (rays x
-    # triangles) arrays are updated in place: fewer temporaries, the same values.
-    det = rays @ normal.T
+    # per-triangle vectors (a . (b x c) = b . (c x a)), so each is one matrix product. The products
+    # are made for all rays and only then cut to the rays near the brick (about half of them): a
+    # product of fewer rows can round an element differently (BLAS kernels differ at tile edges).
+    # The (rays x triangles) arrays are updated in place: fewer temporaries, the same values.
+    near = _rays_near(placement, samples)
+    det = (rays @ normal.T).take(near, axis=0)
     np.negative(det, out=det)
     qvec = _cross(tvec, e1)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = np.divide(1.0, det)
-        u = rays @ _cross(e2, tvec).T
+        u = (rays @ _cross(e2, tvec).T).take(near, axis=0)
         u *= inv
-        v = rays @ qvec.T
+        v = (rays @ qvec.T).take(near, axis=0)
         v *= inv
         lam = (e2 * qvec).sum(axis=1)[None, :] * inv
         hit = np.abs(det) > 1e-15
@@ -99,8 +148,10 @@ def cast_heights(placement: Placement, samples: BrickSamples) -> np.ndarray:
         hit &= lam > 0.0
     np.copyto(lam, np.inf, where=~hit)
     lam = lam.min(axis=1)
-    z = origin[2] + lam * rays[:, 2]
-    return np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
+    z = origin[2] + lam * rays[near, 2]
+    heights = np.zeros(rays.shape[0])
+    heights[near] = np.where(np.isfinite(lam), z - samples.floor_z_m, 0.0)
+    return heights
 
 
 def view_misfit(placement: Placement, samples: BrickSamples) -> float:
