@@ -198,7 +198,7 @@ def build_rig(
             if cfg.faults.enabled:
                 faults.grasp = grasp
             # The gripper's object-lost signal (the fingers closing past what they held) stops the base.
-            driver.should_stop = lambda: gripper.reading().lost
+            driver.should_stop = gripper.object_lost
         if cfg.faults.enabled:  # the null injector has nothing to advance: no call at every step
             loop.on_step.append(lambda loop: faults.on_control_step(loop.mission_time_s))
         eyes = Eyes(cfg)

@@ -115,6 +115,28 @@ class GripperSensor:
 
     def reading(self) -> GripperReading:
         """Read the finger motors now and update the held width and the lost flag."""
+        opening, target, effort, speed, holding = self._sense()
+        return GripperReading(
+            opening_m=opening,
+            target_m=target,
+            effort_n=effort,
+            speed_mps=speed,
+            holding=holding and not self._lost,
+            width_m=self._width_m if not self._lost else math.nan,
+            lost=self._lost,
+        )
+
+    def object_lost(self) -> bool:
+        """Read the finger motors now, as :meth:`reading` does, and say only whether the held object
+        was lost (its ``lost``): the drive asks at every control step and needs nothing else, so no
+        reading is built for it."""
+        self._sense()
+        return self._lost
+
+    def _sense(self) -> tuple[float, float, float, float, bool]:
+        """Read the finger motors and update the detection, the held width and the lost flag;
+        returns the opening, the commanded opening, the closing effort, the opening's speed and
+        whether the fingers are stalled on something."""
         s, robot = self.settings, self.robot
         (q_l, q_r), (v_l, v_r), (f_l, f_r) = robot.finger_joint_states()
         opening, speed = q_l + q_r, v_l + v_r
@@ -137,15 +159,7 @@ class GripperSensor:
         elif math.isfinite(self._width_m) and opening < self._width_m - s.lost_tolerance_m:
             self._lost = True
             self._lost_at_m = min(self._lost_at_m, opening)
-        return GripperReading(
-            opening_m=opening,
-            target_m=target,
-            effort_n=(squeeze_l + squeeze_r) / 2.0,
-            speed_mps=speed,
-            holding=holding and not self._lost,
-            width_m=self._width_m if not self._lost else math.nan,
-            lost=self._lost,
-        )
+        return opening, target, (squeeze_l + squeeze_r) / 2.0, speed, holding
 
     def forget(self) -> None:
         """Clear the held width and the lost flag (done by itself when the fingers are opened)."""
