@@ -7,7 +7,6 @@ never decides from them directly.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 import pybullet as pb
@@ -35,9 +34,9 @@ class SimRobot:
         urdf_path: the robot URDF (the same file Pinocchio loads).
         x_m, y_m, yaw_rad: initial pose of ``base_link`` (a frame on the ground).
         base: wheel torque limit and geometry.
-        physics_steps: the scene's physics step counter (``lambda: scene.steps``): the joint states
-            are then read once per physics step, however many sensors ask; None reads them at
-            every call.
+        cache_reads: the joint states and the base's pose are read once and kept until
+            :meth:`physics_stepped` (the scene that steps the robot calls it after every step),
+            however many sensors ask; False reads them at every call.
     """
 
     def __init__(
@@ -48,7 +47,7 @@ class SimRobot:
         y_m: float,
         yaw_rad: float,
         base: BaseConfig,
-        physics_steps: Callable[[], int] | None = None,
+        cache_reads: bool = False,
     ):
         self.client = client
         self.base_cfg = base
@@ -82,11 +81,11 @@ class SimRobot:
         self._wheel_slots = tuple(slot[j] for j in self.wheels)
         self._arm_slots = tuple(slot[j] for j in self.arm)
         self._finger_slots = tuple(slot[j] for j in self.fingers)
-        self._physics_steps = physics_steps
-        self._states_at: int | None = None
-        self._states: tuple = ()
-        self._com_pose_at: int | None = None
-        self._com_pose: tuple = ()
+        self._cache_reads = cache_reads
+        # What PyBullet said since the last physics step (None: not asked yet); see physics_stepped.
+        self._states: tuple | None = None
+        self._com_pose: tuple | None = None
+        self._planar_pose: tuple[float, float, float] | None = None
         self._T_com_link = com_to_link(client, self.body)
         T = self._T_com_link
         self._com_link_rows = tuple(tuple(float(v) for v in T[i, :]) for i in range(2))
@@ -115,9 +114,13 @@ class SimRobot:
     def true_base_pose(self) -> tuple[float, float, float]:
         """True planar pose (x, y, yaw) of ``base_link`` (ground truth: sensors and scoring only).
 
-        Called every control step by the pose sensor, so it is plain float arithmetic rather than
-        4x4 numpy products (which cost several times more for one pose).
+        Called for every pose reading (a steady control step spanning several periods takes one
+        per period, all after its last physics step), so it is kept with :meth:`base_com_pose`
+        and made of plain float arithmetic rather than 4x4 numpy products (which cost several
+        times more for one pose).
         """
+        if self._planar_pose is not None:
+            return self._planar_pose
         (px, py, _), (qx, qy, qz, qw) = self.base_com_pose()
         r00 = 1 - 2 * (qy * qy + qz * qz)
         r01 = 2 * (qx * qy - qz * qw)
@@ -132,44 +135,48 @@ class SimRobot:
         # x axis of the link frame = R_com @ R_com_link[:, 0]
         xx = r00 * a00 + r01 * a10 + r02 * a20
         xy = r10 * a00 + r11 * a10 + r12 * a20
-        return x, y, math.atan2(xy, xx)
+        pose = (x, y, math.atan2(xy, xx))
+        if self._cache_reads:
+            self._planar_pose = pose
+        return pose
 
     def base_com_pose(self) -> tuple:
         """PyBullet's ``(position, xyzw)`` of the base's centre of mass (ground truth).
 
-        Read once per physics step when the robot knows the step counter, as :meth:`joint_states`:
-        the pose sensor and the trace both ask after every control step. The numbers are PyBullet's
+        Read once per physics step with ``cache_reads``, as :meth:`joint_states`: the pose sensor,
+        the sleeper and the trace all ask after every control step. The numbers are PyBullet's
         either way (a body moves only in a physics step, or by :meth:`moved_by_hand`).
         """
-        steps = self._physics_steps
-        if steps is None:
-            return pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-        step = steps()
-        if step != self._com_pose_at:
-            self._com_pose = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-            self._com_pose_at = step
-        return self._com_pose
+        pose = self._com_pose
+        if pose is None:
+            pose = pb.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+            if self._cache_reads:
+                self._com_pose = pose
+        return pose
+
+    def physics_stepped(self) -> None:
+        """Physics has advanced (the scene calls this after its steps): read the robot's state again
+        at the next call."""
+        self._states = self._com_pose = self._planar_pose = None
 
     def moved_by_hand(self) -> None:
         """The robot was re-posed without a physics step (``resetBasePositionAndOrientation``, a joint
         reset): read its state again at the next call."""
-        self._states_at = self._com_pose_at = None
+        self.physics_stepped()
 
     def joint_states(self) -> tuple:
         """PyBullet's states of the :attr:`movable_joints` (position, velocity, reaction, motor effort).
 
-        Read once per physics step when the robot knows the step counter: the encoders, the finger
-        motors and the trace all ask within one control step, and one call for all the joints
-        costs about what one call for two does. The numbers are PyBullet's either way.
+        Read once per physics step with ``cache_reads``: the encoders, the finger motors and the
+        trace all ask within one control step, and one call for all the joints costs about what
+        one call for two does. The numbers are PyBullet's either way.
         """
-        steps = self._physics_steps
-        if steps is None:
-            return pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
-        step = steps()
-        if step != self._states_at:
-            self._states = pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
-            self._states_at = step
-        return self._states
+        states = self._states
+        if states is None:
+            states = pb.getJointStates(self.body, self.movable_joints, physicsClientId=self.client)
+            if self._cache_reads:
+                self._states = states
+        return states
 
     def wheel_angles(self) -> tuple[float, float]:
         """Encoder readings (left, right), rad."""

@@ -125,9 +125,7 @@ class Scene:
 
     def add_robot(self, x_m: float, y_m: float, yaw_rad: float) -> SimRobot:
         """Load the robot URDF with ``base_link`` at the given planar pose."""
-        self.robot = SimRobot(
-            self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base, physics_steps=lambda: self.steps
-        )
+        self.robot = SimRobot(self.client, str(ROBOT_URDF), x_m, y_m, yaw_rad, self.cfg.base, cache_reads=True)
         if self.sleeper is not None:
             self.sleeper.robot_body = self.robot.body
             self.sleeper.robot_pose = self.robot.base_com_pose
@@ -151,6 +149,8 @@ class Scene:
         for _ in range(n // stride):
             pb.stepSimulation(physicsClientId=self.client)
         self.steps += n
+        if self.robot is not None:
+            self.robot.physics_stepped()  # before the sleeper reads the robot's pose
         if sleeper is not None:
             if long_asked:
                 sleeper.update(n)
