@@ -144,10 +144,13 @@ class ControlLoop:
         self.twist = (v, w)
         self.scene.step(self.steps_per_control * periods, stride)
         estimator.predict(*robot.wheel_angles())
+        # One reading per period, each blended as it comes (the sensor never sees the estimate).
         read, correct = self.sensor.read, estimator.correct
-        self._last_readings = readings = [read() for _ in range(periods)]
-        for reading in readings:
+        self._last_readings = readings = []
+        for _ in range(periods):
+            reading = read()
             correct(*reading)
+            readings.append(reading)
         for hook in self.on_step:
             hook(self)
 
