@@ -143,14 +143,15 @@ class BrickSleeper:
 
         Only what matters is read: after skipped steps, every brick; else the awake ones and, while
         long steps are taken (every brick but the carried one sleeps), the sleeping ones within the
-        robot's reach: nothing else can wake one then but :meth:`wake` (a sleeping brick is woken by
-        an awake body touching it). A sleeping brick woken while others were awake (short steps) is
-        caught when the last of them falls asleep, before the next long step.
+        robot's reach (never one the freezer made static, see :meth:`_may_move`): nothing else can
+        wake one then but :meth:`wake` (a sleeping brick is woken by an awake body touching it). A
+        sleeping brick woken while others were awake (short steps) is caught when the last of them
+        falls asleep, before the next long step.
         """
         asleep = self._asleep
         steps, swept = steps + self._skipped_steps, self._skipped_steps > 0
         self._skipped_steps = 0
-        woken = self._check_sleeping(list(asleep)) if swept else []
+        woken = self._check_sleeping(self._may_move()) if swept else []
         c = self.client
         awake = self._awake_bodies()
         if woken:
@@ -180,7 +181,7 @@ class BrickSleeper:
         if (
             long_steps
             and not swept
-            and self._check_sleeping(self._within_reach() if self._long_steps else list(asleep))
+            and self._check_sleeping(self._within_reach() if self._long_steps else self._may_move())
         ):
             long_steps = self._others_asleep()
         self._long_steps = long_steps
@@ -193,10 +194,23 @@ class BrickSleeper:
             self._awake, self._awake_at = [b for b in self.bodies if b not in asleep], at
         return self._awake
 
+    def _may_move(self) -> list[int]:
+        """The sleeping bricks whose pose can change: not those the freezer made static.
+
+        A static body is never moved by the physics, awake or not, and nothing else moves a stored
+        brick without :meth:`wake` (which thaws it first and marks it awake): so its pose is the one
+        it fell asleep at, and reading it (a PyBullet call each) could never find it woken.
+        """
+        frozen = self._frozen()
+        return [b for b in self._asleep if b not in frozen]
+
+    def _frozen(self) -> frozenset[int]:
+        return self.freezer.frozen if self.freezer is not None else frozenset()
+
     def _within_reach(self) -> list[int]:
         asleep = self._asleep
         if self.robot_body is None:
-            return list(asleep)
+            return self._may_move()
         if self.robot_pose is not None:  # the robot's own per-step read, shared with its sensors
             rx, ry, _ = self.robot_pose()[0]
         else:
@@ -204,8 +218,11 @@ class BrickSleeper:
         at = self._near_at
         if at is None or at[0] != self._changes or abs(rx - at[1]) > REACH_SLACK_M or abs(ry - at[2]) > REACH_SLACK_M:
             wide = ROBOT_REACH_M + 2.0 * REACH_SLACK_M  # a margin over the slack for rounding
+            frozen = self._frozen()  # see _may_move: the bricks stored in baskets are often the nearest
             self._near_asleep = [
-                (b, x, y) for b, ((x, y, _), _) in asleep.items() if abs(x - rx) < wide and abs(y - ry) < wide
+                (b, x, y)
+                for b, ((x, y, _), _) in asleep.items()
+                if b not in frozen and abs(x - rx) < wide and abs(y - ry) < wide
             ]
             self._near_at = (self._changes, rx, ry)
         reach = ROBOT_REACH_M
