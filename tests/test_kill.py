@@ -16,17 +16,22 @@ OUTPUTS = ("OUTPUT.txt", "summary.json", "world.json", "trace.mcap")
 PARTIAL = ".trace.mcap.partial"
 
 
-def _start(out: Path) -> subprocess.Popen:
+def _start(out: Path, assignment: int = 1) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "legocli", "run", "--assignment", "1", "--quiet", "--out", str(out)],
+        [sys.executable, "-m", "legocli", "run", "--assignment", str(assignment), "--quiet", "--out", str(out)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
 
 
 def _kill_while_simulating(out: Path, delay_s: float) -> bool:
-    """Start a run, SIGKILL it ``delay_s`` after its trace is opened (the episode is running); True if killed."""
-    proc = _start(out)
+    """Start a run, SIGKILL it ``delay_s`` after its trace is opened (the episode is running); True if killed.
+
+    The run is assignment 3's (its episode lasts seconds): assignment 1's episode now ends within
+    half a second of its start, so a kill that late would find the outputs written and the process
+    still exiting.
+    """
+    proc = _start(out, assignment=3)
     try:
         deadline = time.monotonic() + 60.0
         while not (out / PARTIAL).exists():
